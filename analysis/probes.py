@@ -196,4 +196,33 @@ def _fit(dx, weight, f, order):
     return np.linalg.solve(moments, basis.T @ (weight[:, None] * f))[0]
 
 
-__all__ = ["MIN_SHEPARD", "ProbeReading", "interpolate", "wendland"]
+def points_on_line(start, end, n):
+    """``n`` probe points evenly spaced from ``start`` to ``end`` (both included) [m].
+
+    >>> points_on_line([0.0, 0.0], [1.0, 0.0], 3).tolist()
+    [[0.0, 0.0], [0.5, 0.0], [1.0, 0.0]]
+    """
+    a, b = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
+    return a + np.linspace(0.0, 1.0, int(n))[:, None] * (b - a)
+
+
+def points_on_plane(origin, step_u, step_v, n_u, n_v):
+    """Probe points of a plane grid: ``origin + i step_u + j step_v`` for i < n_u, j < n_v [m].
+
+    The thesis's MeasureTool plane (101 x 101 points from (-0.08, -0.05, 0), spacing 1.4 mm by
+    1 mm) is ``points_on_plane((-0.08, -0.05, 0), (1.4e-3, 0, 0), (0, 1e-3, 0), 101, 101)``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_u * n_v, len(origin))
+        Points, i varying slowest [m].
+
+    >>> points_on_plane([0, 0, 0], [1, 0, 0], [0, 2, 0], 2, 2).tolist()
+    [[0.0, 0.0, 0.0], [0.0, 2.0, 0.0], [1.0, 0.0, 0.0], [1.0, 2.0, 0.0]]
+    """
+    o, u, v = (np.asarray(a, dtype=float) for a in (origin, step_u, step_v))
+    i, j = np.meshgrid(np.arange(int(n_u)), np.arange(int(n_v)), indexing="ij")
+    return o + i.ravel()[:, None] * u + j.ravel()[:, None] * v
+
+
+__all__ = ["MIN_SHEPARD", "ProbeReading", "interpolate", "points_on_line", "points_on_plane", "wendland"]

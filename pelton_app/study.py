@@ -33,6 +33,11 @@ with its cause and the study goes on. Once the runs are done the store is writte
 
 Runs are submitted with optional Dask worker ``resources`` (e.g. ``{"GPU": 1}``), so that a
 cluster whose workers each declare and pin one GPU runs one study run per GPU at a time.
+:func:`gpu_cluster` starts such a cluster on this host: one worker process per GPU (or several,
+if asked), each pinned to its device by ``CUDA_VISIBLE_DEVICES`` (so the run inside sees it as
+``cuda:0``) and declaring the resource ``{"GPU": 1}``; :func:`gpu_resources` tells whether a
+cluster's workers declare GPUs, so that runs on a scheduler's GPU workers are placed by resource
+too. The results store is the same whatever the cluster: the device is not part of a run's key.
 """
 
 import csv
@@ -58,6 +63,10 @@ STUDY_KEYS = ("name", "case", "description", "group")
 """Keys of ``[study]`` that describe the study; its other keys are fixed settings."""
 REFUSED_SETTINGS = {"device": "pass the device to pelton study --device"}
 """Case arguments a sweep file may not set, with the reason."""
+GPU_RESOURCE = "GPU"
+"""Name of the Dask worker resource of one GPU."""
+PIN_VARIABLE = "CUDA_VISIBLE_DEVICES"
+"""Environment variable that pins a worker process to its GPU (read by the CUDA driver at start)."""
 TABLE_COLUMNS = ("key", "status", "error", "wall_s", "elapsed_s", "particles", "steps", "device")
 """Leading columns of the results table; the settings follow, then scalar extras, then the cause."""
 
@@ -390,8 +399,9 @@ def execute_run(case, options, device):
     -------
     dict
         ``status`` (``"ok"`` or ``"failed"``), ``result`` (the case's ``VerifyResult.to_dict()``)
-        or ``cause`` (``"ExceptionType: message"``), ``elapsed_s`` (set-up and run) [s] and
-        ``worker`` (host:pid). Exceptions of the run are caught and returned as a failure.
+        or ``cause`` (``"ExceptionType: message"``), ``elapsed_s`` (set-up and run) [s],
+        ``worker`` (host:pid) and, on a worker pinned to a GPU, ``gpu`` (its
+        ``CUDA_VISIBLE_DEVICES``). Exceptions of the run are caught and returned as a failure.
     """
     import warp as wp
 
@@ -400,6 +410,8 @@ def execute_run(case, options, device):
 
     start = time.perf_counter()
     record = {"worker": f"{socket.gethostname()}:{os.getpid()}"}
+    if PIN_VARIABLE in os.environ:
+        record["gpu"] = os.environ[PIN_VARIABLE]
     try:
         result = get_case(case).run(device=device, **options)
         record.update(status="ok", result=result.to_dict())
@@ -407,6 +419,103 @@ def execute_run(case, options, device):
         record.update(status="failed", cause=f"{type(exc).__name__}: {exc}")
     record["elapsed_s"] = time.perf_counter() - start
     return record
+
+
+def visible_gpus():
+    """The GPUs this process may use, as the ids that pin a worker to each.
+
+    Returns
+    -------
+    list of str
+        The entries of ``CUDA_VISIBLE_DEVICES`` if it is set (indices or UUIDs, in its order),
+        else ``"0"`` ... ``"N-1"`` for the N devices the CUDA driver counts (none without a
+        driver). The driver is asked directly (``cuDeviceGetCount``), not through Warp, so that
+        this process neither loads Warp nor prints its warning on a host without a GPU.
+    """
+    pinned = os.environ.get(PIN_VARIABLE)
+    if pinned is not None:
+        return [d.strip() for d in pinned.split(",") if d.strip()]
+    import ctypes
+
+    try:
+        driver = ctypes.CDLL("libcuda.so.1")
+    except OSError:
+        return []
+    count = ctypes.c_int(0)
+    if driver.cuInit(0) != 0 or driver.cuDeviceGetCount(ctypes.byref(count)) != 0:
+        return []
+    return [str(i) for i in range(count.value)]
+
+
+def gpu_worker_specs(devices, per_device=1, threads=1):
+    """Dask worker specifications of one pinned worker process per GPU (or ``per_device``).
+
+    Parameters
+    ----------
+    devices : list of str
+        Ids of the GPUs (``CUDA_VISIBLE_DEVICES`` entries), one pinned set of workers each.
+    per_device : int, optional
+        Worker processes per GPU; more than 1 lets that many runs share one GPU.
+    threads : int, optional
+        Threads of each worker; the resource ``{"GPU": 1}`` still runs one task at a time.
+
+    Returns
+    -------
+    dict
+        Worker name (``gpu-ID`` or ``gpu-ID-K``) -> ``{"cls": Nanny, "options": ...}``, as
+        :class:`distributed.SpecCluster` takes them; each worker has ``CUDA_VISIBLE_DEVICES``
+        set to its id and declares ``{"GPU": 1}``.
+
+    Examples
+    --------
+    >>> specs = gpu_worker_specs(["0", "1"])
+    >>> sorted(specs), specs["gpu-1"]["options"]["env"], specs["gpu-1"]["options"]["resources"]
+    (['gpu-0', 'gpu-1'], {'CUDA_VISIBLE_DEVICES': '1'}, {'GPU': 1})
+    """
+    import logging
+
+    from distributed import Nanny
+
+    if not devices:
+        raise StudyInputError("no GPU to start workers on")
+    if per_device < 1 or threads < 1:
+        raise StudyInputError("a GPU needs at least one worker process of at least one thread")
+    specs = {}
+    for device in devices:
+        for k in range(per_device):
+            name = f"gpu-{device}" if per_device == 1 else f"gpu-{device}-{k}"
+            options = {"nthreads": threads, "resources": {GPU_RESOURCE: 1}, "env": {PIN_VARIABLE: str(device)}, "host": "127.0.0.1", "silence_logs": logging.ERROR}
+            specs[name] = {"cls": Nanny, "options": options}
+    return specs
+
+
+def gpu_cluster(devices, per_device=1, threads=1):
+    """A cluster on this host with one worker process per GPU, each pinned to its device.
+
+    Parameters
+    ----------
+    devices, per_device, threads
+        As :func:`gpu_worker_specs`.
+
+    Returns
+    -------
+    distributed.SpecCluster
+        Started; close it (or use it as a context manager) when done. Submit runs with
+        ``resources={"GPU": 1}`` (:func:`run_study` ``resources=``) so that no two share a GPU
+        beyond ``per_device``; inside a run the pinned GPU is Warp's ``"cuda:0"``.
+    """
+    import logging
+
+    from distributed import Scheduler, SpecCluster
+
+    scheduler = {"cls": Scheduler, "options": {"dashboard_address": None, "host": "127.0.0.1"}}
+    return SpecCluster(workers=gpu_worker_specs(devices, per_device, threads), scheduler=scheduler, silence_logs=logging.ERROR)
+
+
+def gpu_resources(client):
+    """``{"GPU": 1}`` if any worker of the client's cluster declares GPUs, else None."""
+    workers = client.scheduler_info()["workers"].values()
+    return {GPU_RESOURCE: 1} if any(w.get("resources", {}).get(GPU_RESOURCE) for w in workers) else None
 
 
 def pending_runs(sweep, out, retry_failed=False):

@@ -79,24 +79,30 @@ def make_health_kernel(s: Scheme):
 def interior_flags(positions: np.ndarray, dp: float, dim: int) -> np.ndarray:
     """1 for the boundary particles inside a wall band, 0 for those on one of its faces.
 
-    A boundary particle is interior when boundary particles sit on all 2 dim lattice sites one
-    spacing away (within dp/4), so the front, back and open ends of every band are faces. Fluid
-    whose nearest boundary particle is interior has entered the wall band (it lies at least
-    about a spacing beneath a face): that is penetration. Walls thinner than three layers have no
-    interior and cannot be checked.
+    A boundary particle is interior when boundary particles sit on all 3^dim - 1 lattice sites
+    around it (its Moore neighbourhood, diagonals included, within dp/4), so the front, back and
+    open ends of every band are faces. Fluid whose nearest boundary particle is interior has
+    entered the wall band: that is penetration. With the diagonals, the interior of a band
+    beneath an inclined or curved face starts about a spacing beneath it (beneath a 45° face
+    the axis neighbours alone would make interior a surface-layer site 0.7 dp deep, next to
+    which fluid resting on the wall sits). Walls thinner than three layers have no interior and
+    cannot be checked.
     """
+    import itertools
+
     from scipy.spatial import cKDTree
 
     if len(positions) == 0:
         return np.zeros(0, np.int32)
     tree = cKDTree(positions)
     interior = np.ones(len(positions), bool)
-    for axis in range(dim):
-        for sign in (-1.0, 1.0):
-            step = np.zeros(3)
-            step[axis] = sign * dp
-            distance, _ = tree.query(positions + step, distance_upper_bound=0.25 * dp)
-            interior &= np.isfinite(distance)
+    for offset in itertools.product((-1.0, 0.0, 1.0), repeat=dim):
+        if not any(offset):
+            continue
+        step = np.zeros(3)
+        step[:dim] = np.asarray(offset) * dp
+        distance, _ = tree.query(positions + step, distance_upper_bound=0.25 * dp)
+        interior &= np.isfinite(distance)
     return interior.astype(np.int32)
 
 
@@ -148,6 +154,21 @@ def make_penetration_kernel(s: Scheme):
                 wp.atomic_min(health_first, CODE_PENETRATION, i)
 
     return check_penetration
+
+
+@functools.lru_cache(maxsize=None)
+def make_penetration_allowance_kernel(s: Scheme):
+    """Keep the worst penetration count and excuse counts up to ``penetration_allowance``."""
+    allowance = s.penetration_allowance
+
+    @wp.kernel(module="unique", enable_backward=False)
+    def allow_penetration(health_count: wp.array(dtype=int), worst: wp.array(dtype=int)):
+        count = health_count[CODE_PENETRATION]
+        worst[0] = wp.max(worst[0], count)
+        if count <= allowance:
+            health_count[CODE_PENETRATION] = 0
+
+    return allow_penetration
 
 
 def diagnose(counts: np.ndarray, first: np.ndarray, time: float, step: int, pid, pos, rho, dt_stable: float, dt_min: float, rho0: float):

@@ -63,6 +63,7 @@ def make_interaction_kernel(s: Scheme):
     laminar = s.laminar
     alpha_c0 = max(s.artificial_alpha, 0.0) * s.c0
     four_nu = 4.0 * s.laminar_nu
+    wall_viscosity = s.wall_viscosity
     use_xsph = s.xsph > 0.0
     dbc = s.walls == "dbc"
     tracked = s.tracked_bodies
@@ -152,13 +153,16 @@ def make_interaction_kernel(s: Scheme):
                                 rho_h = hydrostatic_density_difference(rho0_over_c0sq, gravity, r_ij)
                             d_rho += density_diffusion(ddt_coef, rho_i, rho_j, rho_h, m_j, f, r2, eta2)
                     a += pressure_gradient(m_j, p_i, press[j], rho_i, rho_j, grad_w)
+                    visc = float(1.0)
+                    if not (is_fluid and j_fluid):  # a fluid-wall pair, seen from either side
+                        visc = wp.static(wall_viscosity)
                     if wp.static(laminar):
-                        a += laminar_viscosity(four_nu, m_j, rho_i, rho_j, r_ij, v_ij, grad_w, r2, eta2)
+                        a += visc * laminar_viscosity(four_nu, m_j, rho_i, rho_j, r_ij, v_ij, grad_w, r2, eta2)
                     else:
                         rv = wp.dot(v_ij, r_ij)
                         if rv < 0.0:
                             mu = h * rv / (r2 + eta2)
-                            a += monaghan_viscosity(alpha_c0, m_j, rho_i, rho_j, mu, grad_w)
+                            a += visc * monaghan_viscosity(alpha_c0, m_j, rho_i, rho_j, mu, grad_w)
                             mu_max = wp.max(mu_max, -mu)
                     if wp.static(sps):
                         if j_fluid:

@@ -31,6 +31,8 @@ class Scheme:
     ddt_delta: float  # 0: no density diffusion
     ddt_fourtakas: bool
     xsph: float
+    wall_viscosity: float
+    wall_tension: bool
     moving_bodies: bool
     tracked_bodies: bool
     cfl: float
@@ -40,6 +42,7 @@ class Scheme:
     rho_low: float
     rho_high: float
     health_every: int
+    penetration_allowance: int
     dbc_steps: int
     shepard_every: int
     kernel_correction: bool
@@ -68,6 +71,8 @@ class Scheme:
             ddt_delta=0.0 if ddt is None else ddt.delta,
             ddt_fourtakas=ddt is not None and ddt.form == "fourtakas",
             xsph=physics.xsph,
+            wall_viscosity=physics.wall_viscosity,
+            wall_tension=physics.wall_tension,
             moving_bodies=moving,
             tracked_bodies=tracked,
             cfl=physics.cfl,
@@ -77,6 +82,7 @@ class Scheme:
             rho_low=physics.density_bounds[0] * physics.rho0,
             rho_high=physics.density_bounds[1] * physics.rho0,
             health_every=physics.health_every,
+            penetration_allowance=physics.penetration_allowance,
             dbc_steps=physics.dbc_steps,
             shepard_every=physics.shepard_every,
             kernel_correction=physics.kernel_correction,

@@ -115,6 +115,20 @@ class Physics:
         DBC only: boundary densities are updated every ``dbc_steps`` steps (DualSPHysics v2).
     xsph : float
         XSPH epsilon (Monaghan 1989) [-]; 0 disables it.
+    wall_tension : bool
+        Adami walls only: let the extrapolated wall pressure go negative (True, Adami et al.
+        2012) or floor it at 0 (False), so that a wall pushes water but never pulls it. A sheet
+        leaving a lip at speed then separates at zero pressure instead of wrapping round the
+        lip by the suction of the wall (the tension of an isolated particle there reached
+        rho/rho0 = 0.68 on the 3D bucket); DualSPHysics keeps the density of its boundary
+        particles at or above rho0 for the same reason (Crespo et al. 2015).
+    wall_viscosity : float
+        Factor on the viscous term between fluid and wall particles [-]: 1 applies the fluid's
+        viscosity against the walls, 0 makes them free-slip for it (DualSPHysics's
+        ``ViscoBoundFactor``, Crespo et al. 2015, Comput. Phys. Commun. 187, 204). The
+        artificial viscosity of coarse runs acts as a viscosity of alpha h c0 / 8 (Monaghan
+        2005), Reynolds numbers of order 100 on a bucket film at d_j/dp = 20; against a wall it
+        grows a boundary layer that is an artefact of the resolution, not of the water.
     shepard_every : int
         Shepard density filter every N steps (0: off), as in DualSPHysics v2.
     kernel_correction : bool
@@ -134,6 +148,12 @@ class Physics:
         Allowed rho/rho0 range of fluid particles; outside it the run stops [-].
     health_every : int
         Steps between health checks.
+    penetration_allowance : int
+        Fluid particles that may be found inside walls at one health check before the run stops
+        [-] (0: the first one stops it). A sharp convex edge (a lip, an inlet edge, the open end
+        of a bucket) sheds single particles a spacing into the wall at coarse resolutions; the
+        worst count seen is reported (:attr:`sph.Solver.penetration_worst`), so an allowance
+        never hides a leak: more than it stops the run as before.
     """
 
     kernel: str = "wendland"
@@ -149,6 +169,8 @@ class Physics:
     walls: str = "adami"
     dbc_steps: int = 1
     xsph: float = 0.0
+    wall_viscosity: float = 1.0
+    wall_tension: bool = True
     shepard_every: int = 0
     kernel_correction: bool = False
     cells_per_support: int = 2
@@ -158,9 +180,11 @@ class Physics:
     dt_min_mode: str = "stop"
     density_bounds: tuple = (0.8, 1.25)
     health_every: int = 10
+    penetration_allowance: int = 0
 
     def __post_init__(self):
         _require(self.kernel in KERNELS, f"kernel must be one of {KERNELS} (got {self.kernel!r})")
+        _require(isinstance(self.penetration_allowance, int) and self.penetration_allowance >= 0, f"penetration_allowance must be a whole number >= 0 (got {self.penetration_allowance!r})")
         _require(1.0 <= self.h_over_dp <= 4.0, f"h_over_dp must lie in [1, 4] (got {self.h_over_dp})")
         _require(self.rho0 > 0.0, f"rho0 must be > 0 (got {self.rho0})")
         _require(self.c0 is not None or self.u_max is not None, "give the speed of sound c0 or the expected maximum speed u_max")
@@ -175,6 +199,7 @@ class Physics:
         _require(self.walls in ("adami", "dbc"), f"walls must be 'adami' or 'dbc' (got {self.walls!r})")
         _require(self.dbc_steps >= 1, f"dbc_steps must be >= 1 (got {self.dbc_steps})")
         _require(0.0 <= self.xsph <= 1.0, f"xsph epsilon must lie in [0, 1] (got {self.xsph})")
+        _require(math.isfinite(self.wall_viscosity) and 0.0 <= self.wall_viscosity <= 1.0, f"wall_viscosity must lie in [0, 1] (got {self.wall_viscosity})")
         _require(self.cells_per_support in (1, 2), f"cells_per_support must be 1 or 2 (got {self.cells_per_support})")
         _require(self.shepard_every >= 0, f"shepard_every must be >= 0 (got {self.shepard_every})")
         _require(0.0 < self.cfl <= 1.0, f"cfl must lie in (0, 1] (got {self.cfl})")

@@ -21,7 +21,7 @@ import warp as wp
 
 from sph.bodies import MotionTables, accumulate_body_loads, body_kinematics, record_body_loads
 from sph.corrections import make_kernel_correction_kernel
-from sph.health import N_CODES, diagnose, interior_flags, make_health_kernel, make_penetration_kernel
+from sph.health import N_CODES, diagnose, interior_flags, make_health_kernel, make_penetration_allowance_kernel, make_penetration_kernel
 from sph.integrator import REDUCE_CHUNK, advance_clock, make_symplectic_kernels, make_time_step_kernel, reduce_rates
 from sph.inlets import InletTables, advance_inlets, apply_outlets, inlet_buffer, spawn_from_inlets
 from sph.interaction import make_eos_kernel, make_interaction_kernel, make_shepard_kernel
@@ -179,6 +179,7 @@ class Solver:
         self.n_clamped = wp.zeros(1, dtype=int, device=dev)
         self.health_count = wp.zeros(N_CODES, dtype=int, device=dev)
         self.health_first = wp.array(np.full(N_CODES, _INT_MAX, np.int32), dtype=int, device=dev)
+        self.penetration_count = wp.zeros(1, dtype=int, device=dev)
 
     def _kernels(self):
         s = self.scheme
@@ -189,6 +190,7 @@ class Solver:
         self.k_predictor, self.k_corrector = make_symplectic_kernels(s)
         self.k_health = make_health_kernel(s)
         self.k_penetration = make_penetration_kernel(s) if self.scene.bodies else None
+        self.k_allowance = make_penetration_allowance_kernel(s) if self.scene.bodies and s.penetration_allowance > 0 else None
         self.k_shepard = make_shepard_kernel(s) if s.shepard_every > 0 else None
         self.k_correction = make_kernel_correction_kernel(s) if s.kernel_correction else None
         self.k_sps = make_sps_stress_kernel(s) if s.sps else None
@@ -293,6 +295,8 @@ class Solver:
         if self.k_penetration is not None:
             args = [self.step_count, self.pos, self.kind, self.pid, self.wall_interior, self.scene.n_fluid, *self._neighbour_args(), self.health_count, self.health_first]
             self._launch_neighbour_loop(self.k_penetration, args, self.n_boundary, self.n)
+        if self.k_allowance is not None:
+            self._launch(self.k_allowance, [self.health_count, self.penetration_count], dim=1)
         self._launch(
             advance_clock,
             [self.dt, self.t, self.t_stop, self.step_count, self.step_stop, self.n_recorded, self.series_capacity, self.series_t, self.series_dt, self.health_count, N_CODES, self.keep_going],
@@ -369,7 +373,8 @@ class Solver:
     def _state_arrays(self) -> dict:
         """The device arrays that carry the state from one step to the next."""
         state = {"pos": self.pos, "vel": self.vel, "rho": self.rho, "mass": self.mass, "kind": self.kind, "pid": self.pid,
-                 "t": self.t, "step_count": self.step_count, "removed": self.cells.removed, "n_clamped": self.n_clamped}
+                 "t": self.t, "step_count": self.step_count, "removed": self.cells.removed, "n_clamped": self.n_clamped,
+                 "penetration_count": self.penetration_count}
         if self.scheme.walls == "adami":
             state["volume"] = self.volume
         if self.scheme.moving_bodies:
@@ -425,6 +430,12 @@ class Solver:
     @property
     def steps(self) -> int:
         return int(self.step_count.numpy()[0])
+
+    @property
+    def penetration_worst(self) -> int:
+        """Most fluid particles found inside walls at one health check so far (counted only under a
+        ``penetration_allowance``; without one the first stops the run)."""
+        return int(self.penetration_count.numpy()[0])
 
     @property
     def removed(self) -> int:

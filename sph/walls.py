@@ -38,6 +38,7 @@ def make_adami_wall_kernel(s: Scheme):
     gravity = wp.vec3(*s.gravity)
     moving = s.moving_bodies
     rho0 = s.rho0
+    tension = s.wall_tension
 
     @wp.kernel(module="unique", enable_backward=False)
     def adami_wall_state(
@@ -79,6 +80,8 @@ def make_adami_wall_kernel(s: Scheme):
             if wp.static(moving):
                 body_force = gravity - wall_acc[i]
             p = (sum_pw + wp.dot(body_force, sum_rrw)) / sum_w
+            if wp.static(not tension):
+                p = wp.max(p, 0.0)
         rho_w = tait_density(p)
         if sum_w == 0.0:
             rho_w = rho0

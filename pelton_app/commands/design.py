@@ -107,6 +107,53 @@ def _write_curve(result, path):
     return [csv_path, png_path]
 
 
+_INPUT_FIELDS = ("head_m", "flow_m3_s", "jets", "frequency_hz", "temperature_c", "cv", "beta_deg")
+"""Fields of a design that echo its inputs: the report's settings rather than its results."""
+
+
+def _design_summary(result):
+    """A report summary of a design: its inputs as settings, its numbers, efficiency and torque against phi."""
+    import platform
+    from importlib.metadata import version
+
+    curve = pelton_design.performance_curve(result)
+    values = dataclasses.asdict(result)
+    phi_label = "peripheral velocity factor φ = u / √(2gH) [-]"
+    notes = " ".join(f"Warning: {w}." for w in result.warnings)
+    return {
+        "case": "design",
+        "name": f"Pelton turbine for H = {result.head_m:g} m, Q = {result.flow_m3_s:g} m³/s",
+        "description": "Preliminary design from Euler turbine theory (Furnes 2013, §3.1): jets, speed, runner "
+                       f"size, power and torque. {notes}".strip(),
+        "settings": {name: values[name] for name in _INPUT_FIELDS},
+        "result": {
+            **{k: v for k, v in values.items() if isinstance(v, (int, float)) and k not in _INPUT_FIELDS},
+            "curves": [
+                {"name": "efficiency_phi", "title": "hydraulic efficiency against φ (runner held, speed varied)",
+                 "x_label": phi_label, "y_label": "hydraulic efficiency η_h [-]",
+                 "series": [{"label": "Euler theory", "x": curve["phi"].tolist(),
+                             "y": curve["efficiency_hydraulic"].tolist()},
+                            {"label": f"design, φ = {result.phi:.3f}", "x": [result.phi],
+                             "y": [result.efficiency_hydraulic], "style": "points"}]},
+                {"name": "torque_phi", "title": "runner torque against φ",
+                 "x_label": phi_label, "y_label": "runner torque T [kN m]",
+                 "series": [{"label": "Euler theory", "x": curve["phi"].tolist(),
+                             "y": (curve["torque_nm"] / 1e3).tolist()},
+                            {"label": "design", "x": [result.phi], "y": [result.torque_nm / 1e3],
+                             "style": "points"}]},
+            ],
+        },
+        "versions": {"pelton": version("pelton"), "python": platform.python_version(), "numpy": np.__version__},
+    }
+
+
+def _write_report(result, path):
+    """Write the HTML report of a design (the run report's template); return its path."""
+    from reports.html import write_summary_report
+
+    return write_summary_report(_design_summary(result), path)
+
+
 def _write_stl(result, out_dir):
     """Write the runner geometry of the design as STL files through the geometry package."""
     from geometry.design_export import write_design_stl
@@ -151,6 +198,10 @@ CurveOption = Annotated[
     Path | None,
     typer.Option("--curve", metavar="FILE", help="Write efficiency and torque against phi to FILE.csv and FILE.png."),
 ]
+ReportOption = Annotated[
+    Path | None,
+    typer.Option("--report", metavar="FILE", help="Write an HTML report of the design (key numbers, curves) to FILE."),
+]
 StlOption = Annotated[
     Path | None, typer.Option("--stl", metavar="DIR", help="Write the runner geometry as STL files into DIR.")
 ]
@@ -167,6 +218,7 @@ def design(
     as_json: JsonOption = False,
     curve: CurveOption = None,
     stl: StlOption = None,
+    report: ReportOption = None,
 ):
     """Preliminary design of a Pelton turbine: jets, speed, runner size, power and torque.
 
@@ -187,6 +239,8 @@ def design(
             written += _write_curve(result, curve)
         if stl is not None:
             written += list(_write_stl(result, stl))
+        if report is not None:
+            written.append(_write_report(result, report))
     except (OSError, ValueError) as exc:
         typer.echo(f"error: cannot write output files: {exc}", err=True)
         raise typer.Exit(2)

@@ -1,7 +1,10 @@
 """``pelton study``: run a parameter sweep of a verification case on Dask, resumably.
 
-``pelton study SWEEP.toml`` starts a LocalCluster (``--workers`` processes of one thread each)
-or, with ``--scheduler ADDRESS``, uses an existing cluster; prints one line per finished run and
+``pelton study SWEEP.toml`` starts a LocalCluster (``--workers`` processes of one thread each),
+with ``--gpus N`` (or ``all``) a cluster of one worker process per GPU of this host, each pinned
+to its GPU and declaring the resource ``GPU=1`` so that no two runs share a GPU (``--per-gpu K``
+lets K share one), or, with ``--scheduler ADDRESS``, uses an existing cluster (runs on CUDA are
+placed by the resource ``GPU`` there when its workers declare it); prints one line per finished run and
 a summary; writes ``runs.jsonl``, ``results.csv`` and ``error_vs_wall.png`` in ``--out`` (default
 ``studies/NAME``). A rerun skips the runs already stored. The exit code is 0 when the study
 completed, failed runs included; a bad sweep file or option gets one ``error:`` line on stderr and
@@ -22,7 +25,9 @@ SweepArgument = Annotated[str, typer.Argument(metavar="SWEEP.toml", help="Sweep 
 SchedulerOption = Annotated[str | None, typer.Option("--scheduler", metavar="ADDRESS", help="Address of a running Dask scheduler, e.g. tcp://host:8786; a LocalCluster if omitted.")]
 OutOption = Annotated[str | None, typer.Option("--out", metavar="DIR", help="Output directory; studies/NAME if omitted.")]
 WorkersOption = Annotated[str, typer.Option("--workers", metavar="N", help="Worker processes of the LocalCluster (one thread each).")]
-DeviceOption = Annotated[str, typer.Option("--device", metavar="DEVICE", help="Warp device of every run: cpu, cuda or cuda:N.")]
+DeviceOption = Annotated[str | None, typer.Option("--device", metavar="DEVICE", help="Warp device of every run: cpu, cuda or cuda:N; cpu if omitted, cuda with --gpus.", show_default=False)]
+GpusOption = Annotated[str | None, typer.Option("--gpus", metavar="N|all", help="One worker process per GPU of this host (N of them, or all), each pinned to its GPU; runs are placed so that no two share a GPU.")]
+PerGpuOption = Annotated[str, typer.Option("--per-gpu", metavar="K", help="With --gpus: worker processes (concurrent runs) per GPU.")]
 LimitOption = Annotated[str | None, typer.Option("--limit", metavar="N", help="Run at most N of the missing runs now; the rest on a later call.")]
 RetryOption = Annotated[bool, typer.Option("--retry-failed", help="Run the stored failed runs again.")]
 
@@ -42,6 +47,44 @@ def _positive_int(option, text):
     if value < 1:
         _fail(f"{option} must be a whole number >= 1, got {text!r}", 2)
     return value
+
+
+def cluster_plan(scheduler, workers, gpus, per_gpu, device):
+    """Check the cluster options shared by ``pelton study`` and ``pelton optimise``.
+
+    Parameters
+    ----------
+    scheduler, workers, gpus, per_gpu, device : str or None
+        The options' texts (``--scheduler``, ``--workers``, ``--gpus``, ``--per-gpu``, ``--device``).
+
+    Returns
+    -------
+    dict
+        ``scheduler`` (address or None), ``n_workers`` (LocalCluster processes), ``gpus`` (list of
+        GPU ids to pin workers to, or None), ``per_gpu`` (int) and ``device`` (the Warp device of
+        every run: ``cuda:0`` on pinned workers, where each sees its own GPU as the first).
+
+    Exits with code 2 and one line naming the option when they cannot be run.
+    """
+    n_workers = _positive_int("--workers", workers)
+    n_per_gpu = _positive_int("--per-gpu", per_gpu)
+    if device is not None and not re.fullmatch(r"cpu|cuda(:\d+)?", device):
+        _fail(f"unknown device {device!r}: use cpu, cuda or cuda:N", 2)
+    if gpus is None:
+        return {"scheduler": scheduler, "n_workers": n_workers, "gpus": None, "per_gpu": n_per_gpu, "device": device or "cpu"}
+    if scheduler is not None:
+        _fail("--gpus starts workers on this host and cannot be combined with --scheduler: start the scheduler's workers with --resources GPU=1 instead", 2)
+    if device not in (None, "cuda", "cuda:0"):
+        _fail(f"--device {device} with --gpus: each worker sees only its own GPU, as cuda:0; leave --device out", 2)
+    if gpus != "all" and not (gpus.isdigit() and int(gpus) >= 1):
+        _fail(f"--gpus must be a whole number >= 1 or 'all', got {gpus!r}", 2)
+    from pelton_app.study import visible_gpus
+
+    visible = visible_gpus()
+    wanted = len(visible) if gpus == "all" else int(gpus)
+    if not visible or wanted > len(visible):
+        _fail(f"--gpus {gpus}: {len(visible)} CUDA devices are visible on this host", 2)
+    return {"scheduler": None, "n_workers": n_workers, "gpus": visible[:wanted], "per_gpu": n_per_gpu, "device": "cuda:0"}
 
 
 def sweep_path(name):
@@ -69,9 +112,11 @@ def study(
     scheduler: SchedulerOption = None,
     out: OutOption = None,
     workers: WorkersOption = "2",
-    device: DeviceOption = "cpu",
+    device: DeviceOption = None,
     limit: LimitOption = None,
     retry_failed: RetryOption = False,
+    gpus: GpusOption = None,
+    per_gpu: PerGpuOption = "1",
 ):
     """Run a parameter sweep of a verification case on Dask; rerunning resumes it.
 
@@ -80,10 +125,9 @@ def study(
     """
     from pelton_app.study import RESULTS_FILE, StudyInputError, load_sweep, pending_runs, run_study
 
-    n_workers = _positive_int("--workers", workers)
     max_runs = None if limit is None else _positive_int("--limit", limit)
-    if not re.fullmatch(r"cpu|cuda(:\d+)?", device):
-        _fail(f"unknown device {device!r}: use cpu, cuda or cuda:N", 2)
+    plan = cluster_plan(scheduler, workers, gpus, per_gpu, device)
+    device = plan["device"]
     try:
         sweep = load_sweep(sweep_path(sweep_file))
     except StudyInputError as exc:
@@ -98,36 +142,50 @@ def study(
         summary = run_study(sweep, out_dir, None, device=device)
     else:
         try:
-            with _client(scheduler, n_workers) as client:
-                typer.echo(f"dask: {len(client.scheduler_info()['workers'])} workers at {client.scheduler.address}")
-                summary = run_study(sweep, out_dir, client, device=device, limit=max_runs, retry_failed=retry_failed, on_record=_progress)
+            with dask_client(plan) as client:
+                resources = run_resources(client, device)
+                typer.echo(f"dask: {len(client.scheduler_info()['workers'])} workers at {client.scheduler.address}" + (f", one run per {resources}" if resources else ""))
+                summary = run_study(sweep, out_dir, client, device=device, limit=max_runs, retry_failed=retry_failed, resources=resources, on_record=_progress)
         except KeyboardInterrupt:
             _fail(f"interrupted: the finished runs are stored in {out_dir / RESULTS_FILE}; run the same command again to resume", 130)
     typer.echo(f"study {sweep.name}: {summary.line()}")
 
 
-class _client:
-    """Context manager of the Dask client: a LocalCluster's, or one connected to ``scheduler``.
+def run_resources(client, device):
+    """Worker resources of every run: one GPU where the runs are on CUDA and the workers declare GPUs."""
+    from pelton_app.study import gpu_resources
+
+    return gpu_resources(client) if device.startswith("cuda") else None
+
+
+class dask_client:
+    """Context manager of the Dask client: a LocalCluster's, pinned GPU workers', or one connected to a scheduler.
 
     Parameters
     ----------
-    scheduler : str or None
-        Scheduler address; None starts a LocalCluster.
-    n_workers : int
-        LocalCluster worker processes, one thread each.
+    plan : dict
+        What :func:`cluster_plan` returns: ``scheduler`` (address or None for a cluster on this
+        host), ``n_workers`` (LocalCluster processes, one thread each), ``gpus`` (ids to pin one
+        worker each to, instead of the LocalCluster) and ``per_gpu``.
     """
 
-    def __init__(self, scheduler, n_workers):
-        self.scheduler = scheduler
-        self.n_workers = n_workers
+    def __init__(self, plan):
+        self.plan = plan
+        self.scheduler = plan["scheduler"]
         self.cluster = None
         self.client = None
 
     def __enter__(self):
         from distributed import Client, LocalCluster
 
+        from pelton_app.study import gpu_cluster
+
+        if self.plan["gpus"]:
+            self.cluster = gpu_cluster(self.plan["gpus"], self.plan["per_gpu"])
+            self.client = Client(self.cluster)
+            return self.client
         if self.scheduler is None:
-            self.cluster = LocalCluster(n_workers=self.n_workers, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR)
+            self.cluster = LocalCluster(n_workers=self.plan["n_workers"], threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR)
             self.client = Client(self.cluster)
             return self.client
         try:

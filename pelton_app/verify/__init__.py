@@ -1,23 +1,44 @@
-"""Verification cases of the SPH engine: ``pelton verify CASE``.
+"""Verification cases of the SPH engine: ``pelton verify CASE`` and ``pelton simulate``.
 
 :data:`CASES` maps each case name to its module. A case module provides
 
-* ``run(dp=None, device="cpu", walls="adami", dim=None, **options) -> VerifyResult``;
+* ``prepare(dp=None, device="cpu", walls="adami", dim=None, *, <options>) -> Prepared``: checks
+  every input (a :class:`VerifyInputError` naming the option otherwise), builds the scene and
+  the physics, and returns a :class:`~pelton_app.verify.case.Prepared` with the duration, the
+  write interval, ``sample(solver) -> dict`` (one row of the time series: ``t_s`` and named
+  scalars, which become the CSV columns of a run, or arrays), ``summarise(solver, series) ->
+  VerifyResult`` and ``settings`` (the resolved inputs). Its keyword-only options are what a
+  case file may set (``pelton_app.cases`` reads them from the signature); the usual names are
+  ``t_end`` (in the case's own time unit), ``alpha``, ``c0_factor``, ``physics`` (Physics
+  overrides, :func:`pelton_app.verify.tank.physics_overrides`), ``output_every``, and for jets
+  and buckets ``jet_speed``, ``jet_diameter``, ``profile``, ``preset``, ``bucket``, ``phi``,
+  ``rpm``, ``stl``, ``stl_units``, ``mirror``, ``n_buckets`` (``pelton_app.cases.KEYWORDS``
+  maps case-file keys onto them);
+* ``run(dp=None, device="cpu", walls="adami", dim=None, **options) -> VerifyResult``, which is
+  ``drive(prepare(...), device)`` (:func:`pelton_app.verify.case.drive`);
+* ``COLUMNS``: the scalar columns of a row, each with its meaning and unit;
 * ``DIMS`` (space dimensions it supports, default first), ``DEFAULT_DP`` and ``DP_SERIES``
   (dicts keyed by dimension: the default spacing and the spacings of its convergence study) [m];
 * ``EXTENTS``: the lengths [m] that dp must divide into whole particles, with their names;
 * ``SUMMARY``, ``METRIC`` and ``REFERENCE`` (one line each).
 
-The modules import Warp, the engine and the geometry package inside ``run`` only.
+A result's ``extras["curves"]`` lists the plots the report draws as given (profiles against
+their references): ``{"name", "title", "x_label", "y_label", "series": [{"label", "x", "y",
+"style": "line" | "points"}]}`` (:func:`pelton_app.verify.case.curve`).
+
+The modules import Warp, the engine and the geometry package inside ``prepare`` only.
 
 >>> sorted(CASES)
-['dam-break', 'hydrostatic', 'jet-plate']
+['bucket-rotating', 'bucket-static', 'dam-break', 'hydrostatic', 'jet-plate', 'runner']
 """
 
-from pelton_app.verify import dam_break, hydrostatic, jet_plate
+from pelton_app.verify import bucket_rotating, bucket_static, dam_break, hydrostatic, jet_plate, runner
 from pelton_app.verify.result import VerifyInputError, VerifyResult
 
-CASES = {hydrostatic.NAME: hydrostatic, dam_break.NAME: dam_break, jet_plate.NAME: jet_plate}
+CASES = {
+    hydrostatic.NAME: hydrostatic, dam_break.NAME: dam_break, jet_plate.NAME: jet_plate,
+    bucket_static.NAME: bucket_static, bucket_rotating.NAME: bucket_rotating, runner.NAME: runner,
+}
 """Case name -> case module."""
 
 

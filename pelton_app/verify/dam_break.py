@@ -40,6 +40,7 @@ from importlib import resources
 import numpy as np
 
 from pelton_app.verify import tank
+from pelton_app.verify.case import Prepared, check_number, curve, curve_series, drive
 from pelton_app.verify.result import VerifyResult
 
 NAME = "dam-break"
@@ -107,8 +108,17 @@ def measured_front(column_width_in=COLUMN_WIDTH_IN, t_max=math.inf):
     return T[keep], Z[keep]
 
 
-def run(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_factor=tank.C0_FACTOR, physics=None):
-    """Run the 2D dam break and compare its surge front with Martin & Moyce (1952).
+COLUMNS = {
+    "t_s": "simulated time [s]",
+    "T": "dimensionless time T = t sqrt(2 g / a) [-]",
+    "Z": "surge front Z = x / a [-]",
+    "front_x_m": "surge front x [m]",
+}
+"""Scalar columns of the time series (one row per write instant), with their units."""
+
+
+def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_factor=tank.C0_FACTOR, physics=None):
+    """Check the inputs and build the dam break (:mod:`pelton_app.verify.case` protocol).
 
     Parameters
     ----------
@@ -131,62 +141,93 @@ def run(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_facto
 
     Returns
     -------
-    VerifyResult
-        ``error`` is the mean relative deviation of x/a [-]; extras ``dim``, ``walls``, ``dp``,
-        ``fluid_particles``, ``removed``, ``max_deviation`` and ``front``: the compared points,
-        each ``{"T", "Z" (SPH), "Z_measured"}`` [-].
+    Prepared
+        Runs to T = :data:`T_MAX`, writing every :data:`OUTPUT_DT` in T; rows of
+        :data:`COLUMNS`; its summary is that of :func:`run`.
 
     Raises
     ------
     VerifyInputError
-        For an unusable dp, dim, wall condition, device, c0_factor or physics override.
-    sph.HealthError
-        If the run becomes unstable.
+        For an unusable dp, dim, wall condition, device, alpha, c0_factor or physics override.
     """
     from analysis import metrics
-    from sph import Solver
 
     dp, device, walls, dim = tank.check_case_inputs(dp, device, walls, dim, DIMS, DEFAULT_DP, EXTENTS)
     c0_factor = tank.check_c0_factor(c0_factor)
     overrides = tank.physics_overrides(physics)
+    alpha = check_number("alpha", alpha, "-", inclusive=True)
 
     a, g = COLUMN_WIDTH, tank.GRAVITY
     time_scale = math.sqrt(a / (2.0 * g))  # t = T time_scale
     u_max = math.sqrt(2.0 * g * COLUMN_HEIGHT)
     region_hi = (TANK_LENGTH, COLUMN_HEIGHT)
     scene, c0 = tank.tank_scene(dim, dp, region_hi, (0.0, 0.0), (a, COLUMN_HEIGHT), u_max, headroom=COLUMN_HEIGHT, c0_factor=c0_factor)
-    solver = Solver(scene, tank.physics(walls, c0, alpha, overrides), device=device)
+    scheme = tank.physics(walls, c0, alpha, overrides)
 
-    times, fronts = [0.0], [1.0]
-
-    def sample(s):
-        f = s.fields()
+    def sample(solver):
+        f = solver.fields()
         x = f.position[f.fluid, :dim]
         front = metrics.surge_front(x, FRONT_RADIUS * dp, FRONT_NEIGHBOURS) + 0.5 * dp
-        times.append(s.time / time_scale)
-        fronts.append(front / a)
+        return {"t_s": solver.time, "T": solver.time / time_scale, "Z": front / a, "front_x_m": front}
 
-    solver.run(T_MAX * time_scale, output_every=OUTPUT_DT * time_scale, on_output=sample)
+    def summarise(solver, series):
+        # the column stands at Z = 1 at the release, T = 0
+        times = [0.0] + list(series.scalars["T"])
+        fronts = [1.0] + list(series.scalars["Z"])
+        T_ref, Z_ref = measured_front(COLUMN_WIDTH_IN, T_MAX)
+        deviation = metrics.relative_deviation_at(times, fronts, T_ref, Z_ref)
+        Z_sph = Z_ref * (1.0 + deviation)
+        front = curve(
+            "surge_front", "Surge front against Martin & Moyce (1952)", "T = t sqrt(2g/a) [-]", "Z = x/a [-]",
+            curve_series("SPH", times, fronts, "line"),
+            curve_series("Martin & Moyce (1952), a = 2.25 in", T_ref, Z_ref, "points"),
+        )
+        return VerifyResult(
+            case=NAME,
+            metric=METRIC,
+            error=float(np.mean(np.abs(deviation))),
+            reference=REFERENCE,
+            wall_s=solver.wall_s,
+            particles=scene.n_fluid + scene.n_boundary,
+            steps=solver.steps,
+            device=device,
+            extras={
+                "dim": dim,
+                "walls": walls,
+                "dp": dp,
+                "fluid_particles": int(scene.n_fluid),
+                "removed": solver.removed,
+                "max_deviation": float(np.max(np.abs(deviation))),
+                "front": [{"T": float(t), "Z": float(zs), "Z_measured": float(zm)} for t, zs, zm in zip(T_ref, Z_sph, Z_ref)],
+                "curves": [front],
+            },
+        )
 
-    T_ref, Z_ref = measured_front(COLUMN_WIDTH_IN, T_MAX)
-    deviation = metrics.relative_deviation_at(times, fronts, T_ref, Z_ref)
-    Z_sph = Z_ref * (1.0 + deviation)
-    return VerifyResult(
-        case=NAME,
-        metric=METRIC,
-        error=float(np.mean(np.abs(deviation))),
-        reference=REFERENCE,
-        wall_s=solver.wall_s,
-        particles=scene.n_fluid + scene.n_boundary,
-        steps=solver.steps,
-        device=device,
-        extras={
-            "dim": dim,
-            "walls": walls,
-            "dp": dp,
-            "fluid_particles": int(scene.n_fluid),
-            "removed": solver.removed,
-            "max_deviation": float(np.max(np.abs(deviation))),
-            "front": [{"T": float(t), "Z": float(zs), "Z_measured": float(zm)} for t, zs, zm in zip(T_ref, Z_sph, Z_ref)],
-        },
-    )
+    settings = {"dp": dp, "dim": dim, "walls": walls, "device": device, "alpha": alpha, "c0_factor": c0_factor, "physics": dict(physics or {})}
+    return Prepared(NAME, scene, scheme, T_MAX * time_scale, OUTPUT_DT * time_scale, sample, summarise, settings)
+
+
+def run(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_factor=tank.C0_FACTOR, physics=None):
+    """Run the 2D dam break and compare its surge front with Martin & Moyce (1952).
+
+    Parameters
+    ----------
+    dp, device, walls, dim, alpha, c0_factor, physics
+        As for :func:`prepare`.
+
+    Returns
+    -------
+    VerifyResult
+        ``error`` is the mean relative deviation of x/a [-]; extras ``dim``, ``walls``, ``dp``,
+        ``fluid_particles``, ``removed``, ``max_deviation``, ``front``: the compared points,
+        each ``{"T", "Z" (SPH), "Z_measured"}`` [-], and ``curves`` (Z(T) with the measured
+        points).
+
+    Raises
+    ------
+    VerifyInputError
+        For an unusable input (see :func:`prepare`).
+    sph.HealthError
+        If the run becomes unstable.
+    """
+    return drive(prepare(dp, device, walls, dim, alpha=alpha, c0_factor=c0_factor, physics=physics), device)

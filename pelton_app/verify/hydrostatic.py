@@ -47,6 +47,7 @@ import math
 import numpy as np
 
 from pelton_app.verify import tank
+from pelton_app.verify.case import Prepared, check_number, curve, curve_series, drive, layer_means
 from pelton_app.verify.result import VerifyInputError, VerifyResult
 
 NAME = "hydrostatic"
@@ -72,8 +73,17 @@ REFERENCE = "exact hydrostatic pressure rho0 g (H - z); test of Adami, Hu & Adam
 SUMMARY = "water at rest in a tank (2D, 3D): pressure against rho0 g (H - z), drift, penetration"
 
 
-def run(dp=None, device="cpu", walls="adami", dim=None, *, t_end=T_END, alpha=ALPHA, c0_factor=tank.C0_FACTOR, physics=None):
-    """Run the hydrostatic tank and compare its pressure with rho0 g (H - z).
+COLUMNS = {
+    "t_s": "simulated time [s]",
+    "pressure_error": "relative L2 error of the fluid pressure against rho0 g (H - z) [-]",
+    "max_speed_m_s": "largest fluid speed [m/s]",
+    "max_displacement_m": "largest distance of a fluid particle from its start [m]",
+}
+"""Scalar columns of the time series (one row per write instant), with their units."""
+
+
+def prepare(dp=None, device="cpu", walls="adami", dim=None, *, t_end=T_END, alpha=ALPHA, c0_factor=tank.C0_FACTOR, physics=None, output_every=None):
+    """Check the inputs and build the hydrostatic tank (:mod:`pelton_app.verify.case` protocol).
 
     Parameters
     ----------
@@ -94,29 +104,32 @@ def run(dp=None, device="cpu", walls="adami", dim=None, *, t_end=T_END, alpha=AL
     physics : dict, optional
         Overrides of the scheme's Physics settings, e.g. ``{"shepard_every": 50,
         "density_diffusion": False}`` (:func:`pelton_app.verify.tank.physics_overrides`).
+    output_every : float, optional
+        Interval between write instants [s]; None writes once, at ``t_end`` (what
+        ``pelton verify`` runs). The solver stops at each write instant, so another interval
+        changes the time steps (and the last digits of the result).
 
     Returns
     -------
-    VerifyResult
-        ``error`` is the relative L2 pressure error [-]; extras ``dim``, ``walls``, ``dp``,
-        ``t_end``, ``fluid_particles``, ``max_speed_m_s``, ``max_displacement_m``,
-        ``penetrating``, ``removed``, ``scatter``.
+    Prepared
+        Rows of :data:`COLUMNS`; its summary is that of :func:`run`.
 
     Raises
     ------
     VerifyInputError
-        For an unusable dp, dim, wall condition, device, c0_factor or physics override.
-    sph.HealthError
-        If the run becomes unstable.
+        For an unusable dp, dim, wall condition, device, t_end, alpha, c0_factor, output
+        interval or physics override.
     """
     from analysis import metrics
-    from sph import Solver
 
     dp, device, walls, dim = tank.check_case_inputs(dp, device, walls, dim, DIMS, DEFAULT_DP, EXTENTS)
     c0_factor = tank.check_c0_factor(c0_factor)
     overrides = tank.physics_overrides(physics)
-    if not (math.isfinite(t_end) and t_end > 0.0):
-        raise VerifyInputError(f"settling time t_end must be a positive number of seconds (got {t_end})")
+    t_end = check_number("t_end", t_end, "s")
+    alpha = check_number("alpha", alpha, "-", inclusive=True)
+    output_every = t_end if output_every is None else check_number("output_every", output_every, "s")
+    if output_every > t_end:
+        raise VerifyInputError(f"output_every = {output_every:g} s is longer than the run, t_end = {t_end:g} s")
 
     layers = tank.wall_layers()
     width = np.full(dim - 1, WIDTH)
@@ -124,34 +137,85 @@ def run(dp=None, device="cpu", walls="adami", dim=None, *, t_end=T_END, alpha=AL
     fluid_hi = np.append(width, DEPTH)
     u_max = math.sqrt(2.0 * tank.GRAVITY * DEPTH)
     scene, c0 = tank.tank_scene(dim, dp, region_hi, np.zeros(dim), fluid_hi, u_max, headroom=DEPTH, c0_factor=c0_factor)
-    solver = Solver(scene, tank.physics(walls, c0, alpha, overrides), device=device)
-    solver.run(t_end)
+    scheme = tank.physics(walls, c0, alpha, overrides)
 
-    f = solver.fields()
-    x = f.position[f.fluid, :dim]
-    start = scene.fluid_positions[f.pid[f.fluid], :dim]  # fluid particles have the first ids
-    z = x[:, -1]
-    p = f.pressure[f.fluid]
-    error = metrics.hydrostatic_pressure_error(p, z, DEPTH, tank.RHO0, tank.GRAVITY)
-    return VerifyResult(
-        case=NAME,
-        metric=METRIC,
-        error=error,
-        reference=REFERENCE,
-        wall_s=solver.wall_s,
-        particles=scene.n_fluid + scene.n_boundary,
-        steps=solver.steps,
-        device=device,
-        extras={
-            "dim": dim,
-            "walls": walls,
-            "dp": dp,
-            "t_end": t_end,
-            "fluid_particles": int(scene.n_fluid),
+    def fluid_state(solver):
+        f = solver.fields()
+        x = f.position[f.fluid, :dim]
+        start = scene.fluid_positions[f.pid[f.fluid], :dim]  # fluid particles have the first ids
+        return f, x, start
+
+    def sample(solver):
+        f, x, start = fluid_state(solver)
+        return {
+            "t_s": solver.time,
+            "pressure_error": metrics.hydrostatic_pressure_error(f.pressure[f.fluid], x[:, -1], DEPTH, tank.RHO0, tank.GRAVITY),
             "max_speed_m_s": float(np.linalg.norm(f.velocity[f.fluid], axis=1).max()),
             "max_displacement_m": float(np.linalg.norm(x - start, axis=1).max()),
-            "penetrating": metrics.penetration_count(x, np.zeros(dim), fluid_hi),
-            "removed": solver.removed,
-            "scatter": metrics.pressure_scatter(p, z, DEPTH, dp, tank.RHO0, tank.GRAVITY),
-        },
-    )
+        }
+
+    def summarise(solver, series):
+        f, x, start = fluid_state(solver)
+        z = x[:, -1]
+        p = f.pressure[f.fluid]
+        error = metrics.hydrostatic_pressure_error(p, z, DEPTH, tank.RHO0, tank.GRAVITY)
+        z_layer, p_layer = layer_means(z, p, dp)
+        exact = tank.RHO0 * tank.GRAVITY * (DEPTH - z_layer)
+        profile = curve(
+            "pressure_profile", "Fluid pressure against height at the end", "z [m]", "p [Pa]",
+            curve_series("SPH (layer means)", z_layer, p_layer, "points"),
+            curve_series("rho0 g (H - z)", z_layer, exact, "line"),
+        )
+        return VerifyResult(
+            case=NAME,
+            metric=METRIC,
+            error=error,
+            reference=REFERENCE,
+            wall_s=solver.wall_s,
+            particles=scene.n_fluid + scene.n_boundary,
+            steps=solver.steps,
+            device=device,
+            extras={
+                "dim": dim,
+                "walls": walls,
+                "dp": dp,
+                "t_end": t_end,
+                "fluid_particles": int(scene.n_fluid),
+                "max_speed_m_s": float(np.linalg.norm(f.velocity[f.fluid], axis=1).max()),
+                "max_displacement_m": float(np.linalg.norm(x - start, axis=1).max()),
+                "penetrating": metrics.penetration_count(x, np.zeros(dim), fluid_hi),
+                "removed": solver.removed,
+                "scatter": metrics.pressure_scatter(p, z, DEPTH, dp, tank.RHO0, tank.GRAVITY),
+                "curves": [profile],
+            },
+        )
+
+    settings = {"dp": dp, "dim": dim, "walls": walls, "device": device, "t_end": t_end, "alpha": alpha,
+                "c0_factor": c0_factor, "physics": dict(physics or {}), "output_every": output_every}
+    return Prepared(NAME, scene, scheme, t_end, output_every, sample, summarise, settings)
+
+
+def run(dp=None, device="cpu", walls="adami", dim=None, *, t_end=T_END, alpha=ALPHA, c0_factor=tank.C0_FACTOR, physics=None):
+    """Run the hydrostatic tank and compare its pressure with rho0 g (H - z).
+
+    Parameters
+    ----------
+    dp, device, walls, dim, t_end, alpha, c0_factor, physics
+        As for :func:`prepare`.
+
+    Returns
+    -------
+    VerifyResult
+        ``error`` is the relative L2 pressure error [-]; extras ``dim``, ``walls``, ``dp``,
+        ``t_end``, ``fluid_particles``, ``max_speed_m_s``, ``max_displacement_m``,
+        ``penetrating``, ``removed``, ``scatter`` and ``curves`` (the layer-mean pressure
+        against height with the exact line).
+
+    Raises
+    ------
+    VerifyInputError
+        For an unusable input (see :func:`prepare`).
+    sph.HealthError
+        If the run becomes unstable.
+    """
+    return drive(prepare(dp, device, walls, dim, t_end=t_end, alpha=alpha, c0_factor=c0_factor, physics=physics), device)

@@ -86,6 +86,7 @@ import math
 import numpy as np
 
 from pelton_app.verify import tank
+from pelton_app.verify.case import Prepared, check_number, curve, curve_series, drive
 from pelton_app.verify.result import VerifyInputError, VerifyResult
 
 NAME = "jet-plate"
@@ -206,7 +207,7 @@ def plate_particles(dim, dp, width, layers):
     return positions, normals
 
 
-def jet_scene(dim, dp, duration):
+def jet_scene(dim, dp, duration, speed=SPEED):
     """The scene of the case: the pre-filled jet column, its inlet and the plate.
 
     Parameters
@@ -217,6 +218,8 @@ def jet_scene(dim, dp, duration):
         Particle spacing [m].
     duration : float
         Time the inlet runs [s].
+    speed : float, optional
+        Jet speed U0 [m/s].
 
     Returns
     -------
@@ -234,7 +237,7 @@ def jet_scene(dim, dp, duration):
     from sph import Inlet, Profile, Scene
     from sph.inlets import inlet_buffer
 
-    d, L, U = DIAMETER, GAP, SPEED
+    d, L, U = DIAMETER, GAP, speed
     layers = tank.wall_layers()
     up = np.zeros(dim)
     up[-1] = 1.0
@@ -267,8 +270,22 @@ def jet_scene(dim, dp, duration):
     return scene, inlet, plate
 
 
-def run(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_factor=C0_FACTOR, t_end=T_END, physics=None):
-    """Run the jet on the plate and compare its stagnation pressure with Bernoulli.
+COLUMNS = {
+    "t_s": "simulated time [s]",
+    "tU_L": "time in units of L/U0 [-]",
+    "p_stagnation_rhoU2": "probe pressure on the axis over rho U0^2 (Bernoulli: 0.5; NaN while the probe is empty) [-]",
+    "p_wall_rhoU2": "pressure of the plate's surface particles next to the axis over rho U0^2 [-]",
+    "plate_force_N": "force of the water on the plate along the jet, mean over the last write interval [N]",
+    "fluid_particles": "fluid particles in the domain [-]",
+    "penetrating": "fluid particles below the plate surface, within its extent [-]",
+}
+"""Scalar columns of the time series (one row per write instant), with their units. Each row also
+holds the array ``surface_p_Ps``: the pressure of every surface-layer plate particle over 1/2 rho
+U0^2, for the window-mean wall pressure profile."""
+
+
+def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_factor=C0_FACTOR, t_end=T_END, physics=None, jet_speed=SPEED, output_every=OUTPUT_DT):
+    """Check the inputs and build the jet on the plate (:mod:`pelton_app.verify.case` protocol).
 
     Parameters
     ----------
@@ -291,6 +308,152 @@ def run(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_facto
     physics : dict, optional
         Overrides of the scheme's settings, e.g. ``{"shepard_every": 50, "dbc_steps": 100,
         "density_diffusion": False}`` (:func:`pelton_app.verify.tank.physics_overrides`).
+    jet_speed : float, optional
+        Jet speed U0 [m/s] (the thesis's 40 m/s by default); c0 = ``c0_factor`` U0 and every
+        time is in units of L/U0.
+    output_every : float, optional
+        Interval between write instants in units of L/U0 [-] (:data:`OUTPUT_DT`).
+
+    Returns
+    -------
+    Prepared
+        Rows of :data:`COLUMNS`; its summary is that of :func:`run`.
+
+    Raises
+    ------
+    VerifyInputError
+        For an unusable dp, dim, wall condition, device, alpha, c0_factor, jet speed, output
+        interval or a t_end before the window.
+    """
+    from analysis.probes import interpolate
+    from sph.inlets import volume_flow
+
+    dp, device, walls, dim = tank.check_case_inputs(dp, device, walls, dim, DIMS, DEFAULT_DP, EXTENTS)
+    c0_factor = tank.check_c0_factor(c0_factor)
+    overrides = tank.physics_overrides(physics)
+    alpha = check_number("alpha", alpha, "-", inclusive=True)
+    U = check_number("jet_speed", jet_speed, "m/s")
+    output_every = check_number("output_every", output_every, "L/U0")
+    t_end = check_number("t_end", t_end, "L/U0")
+    if t_end < WINDOW[0] + output_every:
+        raise VerifyInputError(f"t_end = {t_end} L/U0 ends before the window tU/L = {WINDOW[0]:g}-{WINDOW[1]:g} starts")
+
+    d, L, rho0 = DIAMETER, GAP, tank.RHO0
+    time_unit = L / U
+    scene, inlet, plate = jet_scene(dim, dp, t_end * time_unit, U)
+    c0 = c0_factor * U
+    scheme = tank.physics(walls, c0, alpha, overrides).replace(gravity=(0.0, 0.0, 0.0))
+
+    h = tank.H_OVER_DP * dp
+    probe_point = np.zeros(dim)
+    probe_point[-1] = PROBE_HEIGHT * dp
+    radius = np.linalg.norm(plate[:, :-1], axis=1)
+    surface = plate[:, -1] > -dp
+    at_axis = surface[surface] & (radius[surface] < 0.75 * dp)
+    p_ref = 0.5 * rho0 * U**2
+
+    def sample(solver):
+        f = solver.fields()
+        surface_p = f.pressure[f.kind == 0][surface] / p_ref
+        x = f.position[f.fluid, :dim]
+        over = np.all(np.abs(x[:, :-1]) < 0.5 * PLATE_WIDTH[dim], axis=1)
+        t = solver.time
+        loads = solver.body_loads()
+        return {
+            "t_s": t,
+            "tU_L": t / time_unit,
+            "p_stagnation_rhoU2": interpolate(f, [probe_point], h, "pressure").value[0] / p_ref / 2.0,
+            "p_wall_rhoU2": surface_p[at_axis].mean() / 2.0,
+            "plate_force_N": -loads.mean_force("plate", max(t - output_every * time_unit, 0.0), t)[dim - 1] if len(loads.time) else np.nan,
+            "fluid_particles": len(x),
+            "penetrating": np.count_nonzero(over & (x[:, -1] < 0.0)),
+            "surface_p_Ps": surface_p,
+        }
+
+    def summarise(solver, series):
+        t = series.column("tU_L")
+        ratio = series.column("p_stagnation_rhoU2") * 2.0
+        surface_p = series.stack("surface_p_Ps")
+        wall_ratio = surface_p[:, at_axis].mean(axis=1)
+        window = _between(t, WINDOW)
+        error, scatter, mean_ratio, median_ratio = _deviation(ratio[window])
+        wall_error, wall_scatter, wall_mean, _ = _deviation(wall_ratio[window])
+        thesis_error = _deviation(ratio[_between(t, THESIS_WINDOW)])[0]
+
+        edges = np.linspace(0.0, 1.2 if dim == 2 else 1.0, PROFILE_BINS + 1)
+        centres = 0.5 * (edges[1:] + edges[:-1])
+        which = np.digitize(radius[surface] / d, edges) - 1
+        mean_surface = surface_p[window].mean(axis=0) if window.any() else np.full(int(surface.sum()), np.nan)
+        binned = [_finite(mean_surface[which == k].mean()) if np.any(which == k) else None for k in range(PROFILE_BINS)]
+        reference = reference_profile(centres, dim)
+
+        momentum = rho0 * volume_flow(inlet.profile, d, dim) * U
+        force = -solver.body_loads().mean_force("plate", WINDOW[0] * time_unit, WINDOW[1] * time_unit)[dim - 1]
+        reached = np.flatnonzero(t >= PENETRATION_TIME - 1e-9)
+        count = int(series.column("penetrating")[reached[0]]) if len(reached) else None
+        fluid = int(series.column("fluid_particles")[reached[0]]) if len(reached) else None
+        final = solver.fields()
+        r_label = "x/d" if dim == 2 else "r/d"
+        profile = curve(
+            "wall_pressure_profile", f"Window-mean wall pressure against {r_label} (tU/L = {WINDOW[0]:g}-{WINDOW[1]:g})", f"{r_label} [-]", "P_w/P_s [-]",
+            curve_series("SPH, plate surface particles", centres, [np.nan if v is None else v for v in binned], "points"),
+            curve_series("free-streamline solution" if dim == 2 else "Gaussian exp(-2 (r/d)^2), momentum-matched", centres, reference, "line"),
+        )
+        return VerifyResult(
+            case=NAME,
+            metric=METRIC,
+            error=error,
+            reference=REFERENCE,
+            wall_s=solver.wall_s,
+            particles=len(final.pid),
+            steps=solver.steps,
+            device=device,
+            extras={
+                "dim": dim,
+                "walls": walls,
+                "dp": dp,
+                "d_over_dp": round(d / dp),
+                "c0_over_U0": c0_factor,
+                "alpha": alpha,
+                "window_tU_L": list(WINDOW),
+                "scatter": scatter,
+                "mean_ratio": mean_ratio,
+                "median_ratio": median_ratio,
+                "thesis_window_error": thesis_error,
+                "wall_error": wall_error,
+                "wall_scatter": wall_scatter,
+                "wall_mean_ratio": wall_mean,
+                "force_ratio": float(force / momentum),
+                "penetrating": count,
+                "penetrating_fraction": None if count is None else count / max(fluid, 1),
+                "fluid_particles": int(np.count_nonzero(final.fluid)),
+                "removed": solver.removed,
+                "stagnation": {
+                    "tU_L": [float(v) for v in t],
+                    "p_rhoU2": [_finite(v / 2.0) for v in ratio],
+                    "p_wall_rhoU2": [_finite(v / 2.0) for v in wall_ratio],
+                },
+                "profile": {
+                    "r_d": [float(c) for c in centres],
+                    "Pw_Ps": binned,
+                    "Pw_Ps_reference": [float(v) for v in reference],
+                },
+                "curves": [profile],
+            },
+        )
+
+    settings = {"dp": dp, "dim": dim, "walls": walls, "device": device, "alpha": alpha, "c0_factor": c0_factor, "t_end": t_end,
+                "physics": dict(physics or {}), "jet_speed": U, "output_every": output_every}
+    return Prepared(NAME, scene, scheme, t_end * time_unit, output_every * time_unit, sample, summarise, settings)
+
+
+def run(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_factor=C0_FACTOR, t_end=T_END, physics=None, jet_speed=SPEED):
+    """Run the jet on the plate and compare its stagnation pressure with Bernoulli.
+
+    Parameters
+    ----------
+    dp, device, walls, dim, alpha, c0_factor, t_end, physics, jet_speed
+        As for :func:`prepare`.
 
     Returns
     -------
@@ -307,113 +470,18 @@ def run(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_facto
         tU/L = 2) and ``penetrating_fraction`` (of the fluid then), ``fluid_particles`` (at the
         end), ``removed`` (left the domain), ``stagnation`` (``{"tU_L", "p_rhoU2",
         "p_wall_rhoU2"}``: p / (rho U0^2) of the probe and of the wall at every write instant,
-        None where the probe is empty) and ``profile`` (``{"r_d", "Pw_Ps", "Pw_Ps_reference"}``:
-        the window-mean surface-layer wall pressure over 1/2 rho U0^2 in bins of r/d).
+        None where the probe is empty), ``profile`` (``{"r_d", "Pw_Ps", "Pw_Ps_reference"}``:
+        the window-mean surface-layer wall pressure over 1/2 rho U0^2 in bins of r/d) and
+        ``curves`` (that profile against the reference).
 
     Raises
     ------
     VerifyInputError
-        For an unusable dp, dim, wall condition, device or a t_end before the window.
+        For an unusable input (see :func:`prepare`).
     sph.HealthError
         If the run becomes unstable.
     """
-    from analysis.probes import interpolate
-    from sph import Solver
-    from sph.inlets import volume_flow
-
-    dp, device, walls, dim = tank.check_case_inputs(dp, device, walls, dim, DIMS, DEFAULT_DP, EXTENTS)
-    if not (math.isfinite(t_end) and t_end >= WINDOW[0] + OUTPUT_DT):
-        raise VerifyInputError(f"t_end = {t_end} L/U0 ends before the window tU/L = {WINDOW[0]:g}-{WINDOW[1]:g} starts")
-
-    d, L, U, rho0 = DIAMETER, GAP, SPEED, tank.RHO0
-    time_unit = L / U
-    scene, inlet, plate = jet_scene(dim, dp, t_end * time_unit)
-    c0 = c0_factor * U
-    scheme = tank.physics(walls, c0, alpha, tank.physics_overrides(physics)).replace(gravity=(0.0, 0.0, 0.0))
-    solver = Solver(scene, scheme, device=device)
-
-    h = tank.H_OVER_DP * dp
-    probe_point = np.zeros(dim)
-    probe_point[-1] = PROBE_HEIGHT * dp
-    radius = np.linalg.norm(plate[:, :-1], axis=1)
-    surface = plate[:, -1] > -dp
-    at_axis = surface[surface] & (radius[surface] < 0.75 * dp)
-    p_ref = 0.5 * rho0 * U**2
-    times, probe, surface_p = [], [], []
-    penetrating = []
-
-    def sample(s):
-        f = s.fields()
-        times.append(s.time / time_unit)
-        probe.append(interpolate(f, [probe_point], h, "pressure").value[0] / p_ref)
-        surface_p.append(f.pressure[f.kind == 0][surface] / p_ref)
-        if not penetrating and times[-1] >= PENETRATION_TIME - 1e-9:
-            x = f.position[f.fluid, :dim]
-            over = np.all(np.abs(x[:, :-1]) < 0.5 * PLATE_WIDTH[dim], axis=1)
-            penetrating.append((int(np.count_nonzero(over & (x[:, -1] < 0.0))), int(len(x))))
-
-    solver.run(t_end * time_unit, output_every=OUTPUT_DT * time_unit, on_output=sample)
-
-    t = np.asarray(times)
-    ratio = np.asarray(probe)
-    surface_p = np.asarray(surface_p)
-    wall_ratio = surface_p[:, at_axis].mean(axis=1)
-    window = _between(t, WINDOW)
-    error, scatter, mean_ratio, median_ratio = _deviation(ratio[window])
-    wall_error, wall_scatter, wall_mean, _ = _deviation(wall_ratio[window])
-    thesis_error = _deviation(ratio[_between(t, THESIS_WINDOW)])[0]
-
-    edges = np.linspace(0.0, 1.2 if dim == 2 else 1.0, PROFILE_BINS + 1)
-    centres = 0.5 * (edges[1:] + edges[:-1])
-    which = np.digitize(radius[surface] / d, edges) - 1
-    mean_surface = surface_p[window].mean(axis=0) if window.any() else np.full(int(surface.sum()), np.nan)
-    binned = [_finite(mean_surface[which == k].mean()) if np.any(which == k) else None for k in range(PROFILE_BINS)]
-
-    momentum = rho0 * volume_flow(inlet.profile, d, dim) * U
-    force = -solver.body_loads().mean_force("plate", WINDOW[0] * time_unit, WINDOW[1] * time_unit)[dim - 1]
-    count, fluid = penetrating[0] if penetrating else (None, None)
-    final = solver.fields()
-    return VerifyResult(
-        case=NAME,
-        metric=METRIC,
-        error=error,
-        reference=REFERENCE,
-        wall_s=solver.wall_s,
-        particles=len(final.pid),
-        steps=solver.steps,
-        device=device,
-        extras={
-            "dim": dim,
-            "walls": walls,
-            "dp": dp,
-            "d_over_dp": round(d / dp),
-            "c0_over_U0": c0_factor,
-            "alpha": alpha,
-            "window_tU_L": list(WINDOW),
-            "scatter": scatter,
-            "mean_ratio": mean_ratio,
-            "median_ratio": median_ratio,
-            "thesis_window_error": thesis_error,
-            "wall_error": wall_error,
-            "wall_scatter": wall_scatter,
-            "wall_mean_ratio": wall_mean,
-            "force_ratio": float(force / momentum),
-            "penetrating": count,
-            "penetrating_fraction": None if count is None else count / max(fluid, 1),
-            "fluid_particles": int(np.count_nonzero(final.fluid)),
-            "removed": solver.removed,
-            "stagnation": {
-                "tU_L": [float(v) for v in t],
-                "p_rhoU2": [_finite(v / 2.0) for v in ratio],
-                "p_wall_rhoU2": [_finite(v / 2.0) for v in wall_ratio],
-            },
-            "profile": {
-                "r_d": [float(c) for c in centres],
-                "Pw_Ps": binned,
-                "Pw_Ps_reference": [float(v) for v in reference_profile(centres, dim)],
-            },
-        },
-    )
+    return drive(prepare(dp, device, walls, dim, alpha=alpha, c0_factor=c0_factor, t_end=t_end, physics=physics, jet_speed=jet_speed), device)
 
 
 def _between(t, interval):

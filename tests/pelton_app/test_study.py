@@ -232,7 +232,7 @@ def test_failed_run_is_recorded_with_its_cause_and_the_study_goes_on(tmp_path, c
     rows = {row["t_end"]: row for row in read_table(out)}
     assert rows["0.02"]["status"] == "ok" and rows["0.02"]["cause"] == ""
     assert rows["-1.0"]["status"] == "failed"
-    assert rows["-1.0"]["cause"].startswith("VerifyInputError: settling time t_end must be a positive number")
+    assert rows["-1.0"]["cause"].startswith("VerifyInputError: t_end must be a finite number > 0")
     again = study.run_study(sweep, out, client)
     assert (again.ok, again.failed, again.skipped) == (0, 0, 2)
 
@@ -247,7 +247,7 @@ def test_command_on_a_scheduler_prints_progress_and_resumes(tmp_path, client, ap
     assert result.exit_code == 0, result.output  # completed, with one failed run
     lines = result.stdout.splitlines()
     assert sum(line.startswith(("[1/2] ok", "[2/2] ok")) for line in lines) == 1
-    assert any(line.startswith(("[1/2] failed", "[2/2] failed")) and "VerifyInputError: settling time" in line for line in lines)
+    assert any(line.startswith(("[1/2] failed", "[2/2] failed")) and "VerifyInputError: t_end must be" in line for line in lines)
     assert lines[-1].startswith("study tiny: 1 ok, 1 failed, 0 skipped of 2 runs")
     again = CliRunner().invoke(app, args)
     assert again.exit_code == 0

@@ -101,7 +101,7 @@ def test_measured_front_series():
 
 
 def test_registry_names_the_cases_with_their_series():
-    assert set(verify.CASES) == {"hydrostatic", "dam-break", "jet-plate"}
+    assert {"hydrostatic", "dam-break", "jet-plate"} <= set(verify.CASES)
     for module in verify.CASES.values():
         assert module.DIMS[0] == 2
         for dim in module.DIMS:
@@ -116,9 +116,10 @@ def test_registry_names_the_cases_with_their_series():
 def test_list_names_the_cases(runner, app):
     result = runner.invoke(app, ["verify", "--list"])
     assert result.exit_code == 0
-    assert [line.split()[0] for line in result.stdout.splitlines()] == ["hydrostatic", "dam-break", "jet-plate"]
+    assert [line.split()[0] for line in result.stdout.splitlines()] == list(verify.CASES)
     listing = invoke_json(runner, app, "--list")["cases"]
-    assert [c["case"] for c in listing] == ["hydrostatic", "dam-break", "jet-plate"] and listing[0]["dims"] == [2, 3]
+    assert [c["case"] for c in listing] == list(verify.CASES) and listing[0]["dims"] == [2, 3]
+    assert list(verify.CASES)[:3] == ["hydrostatic", "dam-break", "jet-plate"]
 
 
 def fake_case(errors):

@@ -98,3 +98,74 @@ def test_xsph_leaves_the_centre_of_mass_motion_unchanged():
     v_com = vel.mean(0)
     # sum_i m_i xsph_i = 0 (antisymmetric), and momentum is conserved: x_com(t) = x_com(0) + v_com t
     np.testing.assert_allclose(f.position[:, :2].mean(0), com0 + v_com * solver.time, atol=1e-6)
+
+
+def _sliding_block(wall_viscosity, penetration_allowance=0):
+    """A block of water sliding at 1 m/s over a long floor, no gravity, strong artificial viscosity."""
+    from sph import ArtificialViscosity, Physics, Scene, Solver
+
+    dp = 0.01
+    floor = lattice((-0.2, -0.04), (0.6, 0.0), dp)
+    block = lattice((0.0, 0.0), (0.2, 0.06), dp)
+    scene = Scene(dim=2, dp=dp, domain_lo=(-0.3, -0.1), domain_hi=(0.7, 0.3))
+    scene.add_fluid(block, velocities=np.tile([1.0, 0.0], (len(block), 1)))
+    scene.add_body("floor", floor, np.tile([0.0, 1.0], (len(floor), 1)))
+    physics = Physics(c0=20.0, viscosity=ArtificialViscosity(0.5), gravity=(0.0, 0.0, 0.0), wall_viscosity=wall_viscosity,
+                      penetration_allowance=penetration_allowance)
+    return Solver(scene, physics)
+
+
+def test_free_slip_walls_keep_the_sliding_momentum_that_viscous_walls_take():
+    """wall_viscosity = 0 (DualSPHysics's ViscoBoundFactor = 0): the floor exerts no shear on the
+    water, whose tangential momentum is then conserved up to the pressure forces of a flat
+    wall, which have no tangential resultant; with 1 the artificial viscosity drags it."""
+    kept = {}
+    for factor in (0.0, 1.0):
+        s = _sliding_block(factor)
+        p0 = (s.fields().mass * s.fields().velocity[:, 0])[s.fields().fluid].sum()
+        s.run(0.05)
+        f = s.fields()
+        kept[factor] = (f.mass * f.velocity[:, 0])[f.fluid].sum() / p0
+    assert kept[0.0] == pytest.approx(1.0, abs=5e-3)
+    assert 1.0 - kept[1.0] > 5.0 * abs(1.0 - kept[0.0]) and kept[1.0] < 0.99
+
+
+def test_penetration_allowance_excuses_a_few_particles_and_reports_them():
+    from sph import HealthError
+
+    s = _sliding_block(0.0, penetration_allowance=3)
+    pos = s.pos.numpy()
+    kind = s.kind.numpy()
+    i = int(np.flatnonzero(kind == -1)[0])
+    pos[i] = (0.1, -0.025, 0.0)  # one fluid particle deep inside the floor
+    s.pos.assign(pos)
+    s.run(0.002)
+    assert s.penetration_worst >= 1
+    strict = _sliding_block(0.0)
+    pos = strict.pos.numpy()
+    pos[int(np.flatnonzero(strict.kind.numpy() == -1)[0])] = (0.1, -0.025, 0.0)
+    strict.pos.assign(pos)
+    with pytest.raises(HealthError, match="penetrated"):
+        strict.run(0.002)
+
+
+def test_walls_without_tension_push_but_never_pull():
+    """wall_tension = False floors the extrapolated Adami wall pressure at 0: water pulled away
+    from a floor leaves it at zero wall pressure instead of being held by suction."""
+    from sph import ArtificialViscosity, Physics, Scene, Solver
+
+    dp = 0.01
+    floor = lattice((-0.1, -0.04), (0.3, 0.0), dp)
+    block = lattice((0.0, 0.0), (0.2, 0.06), dp)
+    lowest = {}
+    for tension in (True, False):
+        scene = Scene(dim=2, dp=dp, domain_lo=(-0.2, -0.1), domain_hi=(0.4, 0.4))
+        scene.add_fluid(block, velocities=np.tile([0.0, 1.0], (len(block), 1)))  # lifting off the floor
+        scene.add_body("floor", floor, np.tile([0.0, 1.0], (len(floor), 1)))
+        physics = Physics(c0=20.0, viscosity=ArtificialViscosity(0.1), gravity=(0.0, 0.0, 0.0), wall_tension=tension)
+        s = Solver(scene, physics)
+        s.run(0.004)
+        f = s.fields()
+        lowest[tension] = f.pressure[f.kind == 0].min()
+    assert lowest[True] < -100.0  # suction of the order of rho c0 v on the lifting water
+    assert lowest[False] == 0.0

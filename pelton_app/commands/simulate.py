@@ -1,0 +1,82 @@
+"""``pelton simulate``: run a case file into a run directory with snapshots, checkpoints and a report.
+
+``pelton simulate [CASE] [--out DIR] [--device cpu|cuda] [--resume] [--set key=value]... [--pdf]``.
+With no CASE it runs :data:`pelton_app.cases.DEFAULT_CASE`. Exit codes: 0 finished, 1 stopped
+by a health check (the cause on stderr and in ``summary.json``), 2 bad input (one ``error:``
+line naming the key, nothing written), 130 interrupted by Ctrl-C (continue with ``--resume``).
+"""
+
+from typing import Annotated
+
+import typer
+
+CaseArgument = Annotated[str | None, typer.Argument(metavar="[CASE]", help="Case file (.toml) or shipped case name (pelton cases); the default quick case if omitted.", show_default=False)]
+OutOption = Annotated[str | None, typer.Option("--out", metavar="DIR", help="Run directory (default runs/NAME).", show_default=False)]
+DeviceOption = Annotated[str | None, typer.Option("--device", metavar="DEVICE", help="Warp device: cpu, cuda or cuda:N (default: the case's run.device, else cpu).", show_default=False)]
+ResumeOption = Annotated[bool, typer.Option("--resume", help="Continue the run in --out DIR from its last checkpoint.")]
+SetOption = Annotated[list[str] | None, typer.Option("--set", metavar="KEY=VALUE", help="Override a case key, e.g. --set resolution.dp=0.01 (repeatable; TOML values).", show_default=False)]
+PdfOption = Annotated[bool, typer.Option("--pdf", help="Also write report.pdf.")]
+NoReportOption = Annotated[bool, typer.Option("--no-report", help="Skip report.html (pelton report DIR writes it later).")]
+ForceOption = Annotated[bool, typer.Option("--force", help="Start over in a run directory that holds a run (its run files are replaced).")]
+
+
+def simulate(
+    case: CaseArgument = None,
+    out: OutOption = None,
+    device: DeviceOption = None,
+    resume: ResumeOption = False,
+    set_: SetOption = None,
+    pdf: PdfOption = False,
+    force: ForceOption = False,
+    no_report: NoReportOption = False,
+):
+    """Simulate a case and write its run directory: summary.json, timeseries.csv, VTK snapshots
+    (snapshots/particles.pvd for ParaView), checkpoints and report.html.
+
+    Ctrl-C stops at the next write instant with a checkpoint; --resume continues it.
+    """
+    from pelton_app import cases
+    from pelton_app import run as runs
+
+    try:
+        case_file, directory = runs.plan(case, out, resume, set_ or (), force)
+        import warp as wp
+
+        wp.config.log_level = wp.LOG_WARNING  # keep Warp's start-up and compile messages off stdout
+        prepared = cases.prepare(case_file, device)
+        runs.check_directory(directory, resume, force)
+    except (cases.CaseError, runs.RunError) as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2)
+    try:
+        outcome = runs.simulate(case_file, directory, prepared, resume=resume, pdf=pdf, report=not no_report)
+    except KeyboardInterrupt:  # before the first write instant, while the solver was being set up
+        typer.echo(f"interrupted before the run started: {directory} holds no checkpoint yet", err=True)
+        raise typer.Exit(130)
+    for warning in outcome.warnings:
+        typer.echo(f"warning: {warning}", err=True)
+    summary = outcome.summary
+    if outcome.exit_code == 1:
+        typer.echo(f"error: {summary['cause']}", err=True)
+    elif outcome.exit_code == 130:
+        typer.echo(f"interrupted at t = {_last_time(outcome.directory)}: continue with pelton simulate --resume --out {outcome.directory}", err=True)
+    else:
+        result = summary["result"]
+        typer.echo(f"{summary['name']}: {result['metric']} = {result['error']:.4g} ({summary['particles']} particles, "
+                   f"{summary['steps']} steps, {summary['wall_s']:.1f} s on {summary['device']})")
+    typer.echo(f"run directory: {outcome.directory}")
+    if outcome.exit_code:
+        raise typer.Exit(outcome.exit_code)
+
+
+def _last_time(directory):
+    """Simulated time of the last checkpoint in a run directory, as text."""
+    import numpy as np
+
+    from pelton_app.run import CHECKPOINT_DIR, SOLVER_CHECKPOINT
+
+    path = directory / CHECKPOINT_DIR / SOLVER_CHECKPOINT
+    if not path.is_file():
+        return "0 s (no checkpoint yet)"
+    with np.load(path) as data:
+        return f"{float(data['t'][0]):.6g} s"

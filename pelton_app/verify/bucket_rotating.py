@@ -1,0 +1,515 @@
+r"""Verification case ``bucket-rotating``: buckets on the pitch circle under a jet; torque and efficiency.
+
+What the founding thesis proposed and did not do (§9.4.1): a bucket in circular motion under a
+jet, its torque and hydraulic efficiency from the flow, against the Euler turbine equation.
+The bucket is a preset of :mod:`geometry.bucket` (the double cup by default), the jet of
+diameter d_j and speed V_j comes through a buffer-zone inlet, the runner turns at the constant
+ω = φ V_j / R of the speed ratio φ = u / V_j on the pitch radius R = D / 2 (or at a given rpm).
+Walls and scheme as in :mod:`pelton_app.verify.bucket_static` (Adami walls, free-slip for the
+artificial viscosity, pushing only); no gravity (g d_j / V_j² ~ 1e-3).
+
+* **3D**: the bucket (and in case ``runner`` the buckets before and after it, a sector of the
+  runner with the others absent) turning about the runner axis at constant ω. The runner axis
+  is the bucket-frame x axis through (0, 0, −R) (:mod:`geometry.bucket`: x across the width —
+  axial —, z along the bucket length — radial —), the jet runs along −y on the line x = z = 0,
+  tangent to the pitch circle. A bucket starts just clear of the jet, upstream, turns through
+  it and leaves it; its torque is integrated over this **passage**.
+* **2D**: the bucket section, whose plane holds the jet and the runner axis, so that the pitch
+  circle is a straight line in it: the section translates along the jet at u, as a runner's
+  bucket does at the instant its splitter crosses the jet axis (R → ∞, the moving vane of the
+  textbooks). Its torque is R times its force along the jet about an axis R away.
+
+Torque, power and efficiency (:mod:`analysis.torque`):
+
+* the **body torque**: the engine's torque of the water on the buckets about the runner axis.
+  3D: the mean runner torque is the torque of one bucket integrated over its whole passage and
+  divided by the bucket period τ = 2π / (z ω) (superposition of identical, time-shifted
+  passages; with a single bucket it counts all the water the bucket catches, with a sector
+  the middle bucket's share, cut off by its neighbours as in the runner). 2D: the window mean
+  of the force, times R; a moving vane takes in the relative flow Q_R = A (V_j − u), a runner the
+  whole jet Q at the same specific work (every particle is caught by some bucket), so the
+  runner's power is that of the vane times Q / Q_R;
+* **power** P = T ω, the **hydraulic efficiency** η = P / (½ ρ ∫ V³ dA), the jet's kinetic power
+  (½ ρ Q V_j² for a uniform jet), and against ρ g Q H with the nozzle coefficient C_v when a head
+  is given by C_v (η_H = η C_v²);
+* the **momentum-balance torque**: the angular-momentum balance of the particles in a control
+  volume around the bucket(s) between consecutive write instants
+  (:func:`analysis.torque.momentum_balance_torque`, Euler's T = ρ Q (r₁V_t1 − r₂V_t2) evaluated on
+  the particles, Anagnostopoulos & Papantonis 2012), averaged over the same window as the body
+  torque; ``torque_balance_difference`` is their relative difference;
+* the **relative outflow**: angle β and speed w₂ of the water leaving the bucket, in the
+  bucket's frame (velocities less the bucket's), from the particles crossing gates just past
+  the lips (:mod:`analysis.outflow`), and the Euler efficiency with that β,
+  η = 2 (1 − cos β) φ (1 − φ) (thesis eq. 3.1.6 with C_v = 1, φ on V_j), and with the design β.
+
+References
+----------
+K. Furnes (2013). Flow in Pelton turbines. MSc thesis, NTNU, §3.1 and §9.4.1.
+J. S. Anagnostopoulos, D. E. Papantonis (2012). A fast Lagrangian simulation method for flow
+analysis and runner design in Pelton turbines. J. Hydrodynamics 24, 930-941.
+Z. Zhang (2016). Pelton Wheels: Fundamentals and Applications. Springer (the moving-vane and
+runner flow rates, ch. 3).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from types import SimpleNamespace
+
+import numpy as np
+
+from pelton_app.verify import bucket_scene, bucket_static, tank
+from pelton_app.verify.case import Prepared, drive
+from pelton_app.verify.result import VerifyInputError, VerifyResult
+
+NAME = "bucket-rotating"
+JET_DIAMETER = 0.037
+"""Default jet diameter d_j [m] (the thesis's rig)."""
+JET_SPEED = 20.0
+"""Default jet speed V_j [m/s]."""
+PHI = 0.47
+"""Default speed ratio u / V_j [-] (C_v / 2, thesis §3.1)."""
+PITCH_RATIO = 20.0
+"""Default pitch diameter over jet diameter D / d_j [-] (within the 8-30 of built runners)."""
+ALPHA = 0.1
+"""Artificial viscosity coefficient [-]."""
+WALL_VISCOSITY = 0.0
+"""Factor on the artificial viscosity between water and bucket [-] (:class:`sph.Physics`
+``wall_viscosity``): free-slip. The artificial viscosity of these resolutions is that of a
+Reynolds number of order 100 on the film (alpha h c0 / 8, Monaghan 2005); against the wall it
+grows a slow layer a third of the film thick that turns the jet short of the lip, where the
+real bucket flow, at Reynolds numbers of 10^5-10^6, loses 1-2 % to friction (Zhang 2016)."""
+C0_FACTOR = 10.0
+"""Speed of sound over V_j [-]."""
+OUTPUT_DT = 5e-4
+"""Write interval [s]."""
+DIMS = (2, 3)
+"""Space dimensions; the first is the default."""
+DEFAULT_DP = {2: JET_DIAMETER / 20, 3: JET_DIAMETER / 10}
+"""Default particle spacing [m]."""
+DP_SERIES = {2: (JET_DIAMETER / 10, JET_DIAMETER / 20, JET_DIAMETER / 40), 3: (JET_DIAMETER / 10, JET_DIAMETER / 15, JET_DIAMETER / 20)}
+"""Spacings of the convergence study [m]."""
+EXTENTS = ()
+"""No length must be a whole number of spacings."""
+MIN_ACROSS = 6
+"""Fewest particles across the jet [-]."""
+RELATIVE_PASSES = 8.0
+"""2D: simulated time in jet-diameter transits at the relative speed, 8 d_j / (V_j - u) [-],
+the second half being the window."""
+FREE_JET = 3.0
+"""2D: the control volume's top lies this many d_j above the splitter tip, the inlet one d_j
+higher [-]: the axis pressure of a plane jet striking a wall decays slowly upstream (0.31 p_s at
+1.2 d_j, 0.02 p_s at 2.2 d_j, 0.002 p_s at 3 d_j, :mod:`pelton_app.verify.jet_plate`), and the
+momentum balance holds only where the water it lets in flies freely, at zero pressure (with the
+top at 0.7 d_j the two torques differed by 25 %)."""
+CV_MARGIN = 2.0
+"""The control volume of the momentum balance reaches this many spacings beyond the buckets'
+kernel support (2 h beyond their particles), so that no water outside it touches a bucket [-]."""
+CLEARANCE = 2.0
+"""3D: a bucket starts this many spacings clear of the jet [-]."""
+COLUMNS = {
+    "t_s": "simulated time [s]",
+    "torque_Nm": "body torque of the water on the bucket(s) about the runner axis, mean over the last write interval [N m] (2D: per metre)",
+    "torque_balance_Nm": "momentum-balance torque over the last write interval (NaN at the first instant) [N m] (2D: per metre)",
+    "outflow_angle_deg": "relative outflow angle of the (middle) bucket's main outflow [deg]",
+    "outflow_speed_m_s": "relative outflow speed w2 in the section plane [m/s]",
+    "outflow_particles": "main-flow particles in the exit gates [-]",
+    "fluid_particles": "fluid particles in the domain [-]",
+}
+METRIC = "relative deviation of the SPH hydraulic efficiency from Euler's 2 (1 - cos beta) phi (1 - phi) with the measured relative outflow angle"
+REFERENCE = "Euler turbine equation (Furnes 2013, NTNU MSc thesis, §3.1, eq. 3.1.6) with the simulated relative outflow angle"
+SUMMARY = "buckets on the pitch circle under a jet (2D moving section, 3D rotating bucket): torque, power, efficiency vs Euler, two torque estimates"
+
+
+def euler_efficiency(phi, beta_deg, cv=1.0):
+    """Euler hydraulic efficiency 2 (1 − cos β) φ (C_v − φ) [-] (thesis eq. 3.1.6).
+
+    >>> round(euler_efficiency(0.5, 180.0), 6)
+    1.0
+    """
+    return 2.0 * (1.0 - math.cos(math.radians(beta_deg))) * phi * (cv - phi)
+
+
+def check_inputs(dp, device, walls, dim, phi, jet_speed, jet_diameter, pitch_ratio, sector):
+    """Validate the common inputs of the rotating cases; returns ``(dp, device, walls, dim)``."""
+    dim = tank.check_dim(dim, DIMS)
+    device, walls = tank.check_device(device), tank.check_walls(walls)
+    for name, value in (("jet_speed", jet_speed), ("jet_diameter", jet_diameter), ("pitch_ratio", pitch_ratio)):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value > 0.0):
+            raise VerifyInputError(f"{name} must be a positive number (got {value!r})")
+    if isinstance(phi, bool) or not isinstance(phi, (int, float)) or not (math.isfinite(phi) and 0.0 < phi < 1.0):
+        raise VerifyInputError(f"phi = u / V_j must lie between 0 and 1 for a bucket driven by the jet (got {phi!r})")
+    if not (4.0 <= pitch_ratio <= 60.0):
+        raise VerifyInputError(f"pitch_ratio D / d_j = {pitch_ratio} is outside 4-60 (built runners: 8-30)")
+    if not isinstance(sector, int) or isinstance(sector, bool) or not 1 <= sector <= 7:
+        raise VerifyInputError(f"sector must be a whole number of buckets from 1 to 7 (got {sector!r})")
+    dp = jet_diameter / 20 if dp is None and dim == 2 else (jet_diameter / 10 if dp is None else dp)
+    if not (isinstance(dp, (int, float)) and math.isfinite(dp) and dp > 0.0):
+        raise VerifyInputError(f"dp must be a positive length in metres (got {dp!r})")
+    if jet_diameter / dp < MIN_ACROSS - 1e-9:
+        raise VerifyInputError(f"dp = {dp:g} m is too coarse: the jet ({jet_diameter:g} m) needs {MIN_ACROSS} particles across, dp <= {jet_diameter / MIN_ACROSS:.4g} m")
+    return dp, device, walls, dim
+
+
+def make_bucket(preset, bucket, jet_diameter):
+    """The bucket of a case: a preset of :data:`geometry.bucket.PRESETS` scaled to the jet, with
+    dimension overrides (``bucket = {"exit_angle": 170, ...}``, fields of ThreeCylinderBucket)."""
+    from geometry.bucket import PRESETS
+    from geometry.errors import DimensionError
+
+    if preset not in PRESETS:
+        raise VerifyInputError(f"unknown bucket preset {preset!r}: use {' or '.join(PRESETS)}")
+    base = PRESETS[preset]() if preset == "klemetsen" else PRESETS[preset](jet_diameter)
+    fields = {f.name for f in dataclasses.fields(base)}
+    unknown = sorted(set(bucket or {}) - fields)
+    if unknown:
+        raise VerifyInputError(f"unknown bucket dimension {unknown[0]!r}: use one of {', '.join(sorted(fields))}")
+    try:
+        return dataclasses.replace(base, **(bucket or {}))
+    except (DimensionError, TypeError, ValueError) as exc:
+        raise VerifyInputError(f"bucket: {exc}") from None
+
+
+def prepare(dp=None, device="cpu", walls="adami", dim=None, *, preset="double-cup", bucket=None, phi=PHI, rpm=None, jet_speed=JET_SPEED,
+            jet_diameter=JET_DIAMETER, pitch_ratio=PITCH_RATIO, n_buckets=None, sector=1, profile="uniform", alpha=ALPHA,
+            c0_factor=C0_FACTOR, t_end=None, physics=None, name=NAME):
+    """Set up buckets on the pitch circle under a jet.
+
+    Parameters
+    ----------
+    dp : float, optional
+        Particle spacing [m] (default d_j/20 in 2D, d_j/10 in 3D).
+    device, walls, dim
+        As for every case (2D by default).
+    preset : {"double-cup", "klemetsen"}, optional
+        Bucket preset; ``bucket`` overrides its dimensions (ThreeCylinderBucket fields [m], [deg]).
+    phi : float, optional
+        Speed ratio u / V_j on the pitch circle [-].
+    rpm : float, optional
+        Runner speed [1/min]; sets φ = (π rpm / 30) (D / 2) / V_j in place of ``phi``.
+    jet_speed, jet_diameter : float, optional
+        V_j [m/s] and d_j [m].
+    pitch_ratio : float, optional
+        D / d_j [-].
+    n_buckets : int, optional
+        Buckets on the whole runner, z (Tygun's 15 + D / (2 d_j) rounded up if None); sets the
+        bucket period τ = 2π / (z ω) and the sector's spacing.
+    sector : int, optional
+        3D: buckets simulated, one after the other at the runner's spacing (1: a single bucket).
+    profile : {"uniform", "measured"}, optional
+        Jet profile.
+    alpha, c0_factor : float, optional
+        Artificial viscosity [-], speed of sound over V_j [-].
+    t_end : float, optional
+        Simulated time [s]; None: 2D :data:`RELATIVE_PASSES` transits, 3D until the last bucket
+        has left the jet and its water has cleared it.
+    physics : dict, optional
+        Overrides of the scheme's settings.
+
+    Returns
+    -------
+    Prepared
+    """
+    if rpm is not None:
+        if isinstance(rpm, bool) or not isinstance(rpm, (int, float)) or not (math.isfinite(rpm) and rpm > 0.0):
+            raise VerifyInputError(f"rpm must be a positive runner speed in 1/min (got {rpm!r})")
+        if isinstance(jet_speed, (int, float)) and jet_speed > 0 and isinstance(pitch_ratio, (int, float)) and isinstance(jet_diameter, (int, float)):
+            phi = rpm * math.pi / 30.0 * 0.5 * pitch_ratio * jet_diameter / jet_speed
+    dp, device, walls, dim = check_inputs(dp, device, walls, dim, phi, jet_speed, jet_diameter, pitch_ratio, sector)
+    c0_factor = tank.check_c0_factor(c0_factor)
+    b = make_bucket(preset, bucket, jet_diameter)
+    if dim == 3 and not b.splitter:
+        raise VerifyInputError("the 3D rotating case needs a double-cup bucket (preset double-cup)")
+    overrides = tank.physics_overrides(physics)
+    inlet_profile = jet_profile(profile, jet_speed, jet_diameter)
+    R = 0.5 * pitch_ratio * jet_diameter
+    z = int(math.ceil(15.0 + 0.5 * pitch_ratio)) if n_buckets is None else n_buckets
+    if not isinstance(z, int) or z < 3:
+        raise VerifyInputError(f"n_buckets must be a whole number of at least 3 (got {n_buckets!r})")
+    u = phi * jet_speed
+    omega = u / R
+    scheme = tank.physics(walls, c0_factor * jet_speed, alpha, {"wall_viscosity": WALL_VISCOSITY, "wall_tension": False, "penetration_allowance": bucket_static.PENETRATION_ALLOWANCE, **overrides}).replace(gravity=(0.0, 0.0, 0.0))
+    builder = _translating_section if dim == 2 else _rotating_buckets
+    scene, layout = builder(b, dp, jet_diameter, inlet_profile, R, omega, z, sector, t_end)
+    inputs = dict(name=name, dim=dim, dp=dp, walls=walls, preset=preset, phi=phi, jet_speed=jet_speed, jet_diameter=jet_diameter,
+                  pitch_ratio=pitch_ratio, n_buckets=z, sector=sector if dim == 3 else 1, profile=profile, alpha=alpha,
+                  c0_factor=c0_factor, R=R, omega=omega, u=u)
+
+    previous = {}
+
+    def sample(solver):
+        f = solver.fields()
+        out = _relative_outflow(f, layout, b, dp, dim, jet_diameter)
+        now = _compact(f)
+        balance = _balance_torque(previous.get("fields"), now, layout) if previous else math.nan
+        previous["fields"] = now
+        return {"t_s": solver.time, "torque_Nm": _recent_torque(solver, layout), "torque_balance_Nm": balance, "outflow_angle_deg": out.angle_deg,
+                "outflow_speed_m_s": out.speed, "outflow_particles": out.used, "fluid_particles": int(np.count_nonzero(f.fluid))}
+
+    def summarise(solver, series):
+        return _summarise(solver, series, inputs, layout, b, inlet_profile, device)
+
+    settings = {k: v for k, v in inputs.items() if k not in ("R", "omega", "u", "name")}
+    settings["t_end"] = layout.t_end
+    return Prepared(name, scene, scheme, layout.t_end, OUTPUT_DT, sample, summarise, settings)
+
+
+def run(dp=None, device="cpu", walls="adami", dim=None, **options):
+    """Run the case (see :func:`prepare`) and compare the efficiency with Euler theory.
+
+    Returns
+    -------
+    VerifyResult
+        ``error``: |η_SPH − η_Euler(β_SPH)| / η_Euler(β_SPH). Extras: ``efficiency``,
+        ``torque_nm``, ``power_w``, ``torque_balance_nm``, ``torque_balance_difference``,
+        ``outflow_angle_deg`` (relative), ``relative_speed_ratio`` (w₂ / w₁),
+        ``euler_efficiency``, ``euler_efficiency_design``, ``phi``, ``omega_rad_s`` and the
+        torque history.
+    """
+    return drive(prepare(dp, device, walls, dim, **options), device)
+
+
+def jet_profile(profile, jet_speed, jet_diameter):
+    """Uniform V_j, or Klemetsen's measured shape (:func:`pelton_app.verify.bucket_static.jet_profile`) on a jet of this diameter."""
+    from sph import Profile
+
+    shape = bucket_static.jet_profile(profile, jet_speed)
+    return Profile(tuple(np.asarray(shape.r) * jet_diameter / bucket_static.DIAMETER), shape.v)
+
+
+def _translating_section(b, dp, d, profile, R, omega, z, sector, t_end):
+    """2D: the section moving along −y at u = ω R, the jet above it; torque axis R away."""
+    from sph import Motion, Scene
+
+    layers = tank.wall_layers()
+    ps = bucket_scene.section_walls(b, dp, layers)
+    u = omega * R
+    vmax = float(max(profile.v))
+    t_end = RELATIVE_PASSES * d / (vmax - u) + 4.0 * d / vmax if t_end is None else t_end
+    if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end >= 4 * OUTPUT_DT):
+        raise VerifyInputError(f"t_end must be a time in seconds of at least {4 * OUTPUT_DT:g} s (got {t_end!r})")
+    tip = b.inlet_edge[1]
+    plane_y = tip + (FREE_JET + 1.0) * d
+    inlet, column, column_vel, column_vol = bucket_scene.jet(2, dp, d, profile, plane_y, tip)
+    margin = (layers + 2) * dp
+    half = 0.5 * b.width + 1.0 * d
+    lo = (-half, float(ps.positions[:, 1].min()) - u * t_end - margin)
+    hi = (half, plane_y + (math.ceil(2.0 * tank.H_OVER_DP) + 4) * dp)
+    scene = Scene(dim=2, dp=dp, domain_lo=lo, domain_hi=hi)
+    scene.add_fluid(column, velocities=column_vel, volumes=column_vol)
+    axis_point, axis = (-R, 0.0, 0.0), (0.0, 0.0, -1.0)
+    scene.add_body("bucket", ps.positions, ps.normals, ps.volumes, motion=Motion.translation((0.0, -u, 0.0)), torque_axis_point=axis_point, torque_axis=axis)
+    scene.add_inlet(inlet, duration=t_end)
+    reach = 2.0 * tank.H_OVER_DP * dp + CV_MARGIN * dp
+    box = (ps.positions.min(axis=0) - reach, ps.positions.max(axis=0) + reach)
+    box[1][1] = tip + FREE_JET * d
+    layout = SimpleNamespace(t_end=float(t_end), axis_point=np.array(axis_point), axis=np.array(axis), bodies=["bucket"], middle=0,
+                             window=(0.5 * t_end, t_end), velocity=np.array([0.0, -u, 0.0]), dim=2, box=box)
+    return scene, layout
+
+
+def _rotating_buckets(b, dp, d, profile, R, omega, z, sector, t_end):
+    """3D: ``sector`` buckets on the pitch circle about the x axis through (0, 0, −R), the jet on x = z = 0."""
+    from geometry.particles import boundary_particles_mesh
+    from sph import Motion, Scene
+
+    layers = tank.wall_layers()
+    thick = dataclasses.replace(b, wall_thickness=max(b.wall_thickness, layers * dp))
+    ps = boundary_particles_mesh(thick.solid(), dp, layers, fluid_side="front")
+    centre = np.array([0.0, 0.0, -R])
+    pitch = 2.0 * math.pi / z
+    # the bucket starts where it is just clear of the jet, upstream (scanned in steps of 0.25 deg)
+    r = np.hypot(ps.positions[:, 1] - centre[1], ps.positions[:, 2] - centre[2])
+    clear = 0.5 * d + CLEARANCE * dp
+    near_axis = ps.positions[np.abs(ps.positions[:, 0]) < clear]
+    start = 0.0
+    while start > -0.5 * math.pi:
+        rotated = _rotate_x(near_axis, centre, start)
+        if not np.any(np.abs(rotated[:, 2]) < clear):
+            break
+        start -= math.radians(0.25)
+    reach = -start
+    angles = start - pitch * np.arange(sector)
+    vmax = float(max(profile.v))
+    if t_end is None:
+        t_end = (2.0 * reach + pitch * (sector - 1)) / omega + 2.0 * d / vmax
+    if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end >= 4 * OUTPUT_DT):
+        raise VerifyInputError(f"t_end must be a time in seconds of at least {4 * OUTPUT_DT:g} s (got {t_end!r})")
+    # jet: the inlet above the highest point any bucket reaches while the jet can hit it; the
+    # column pre-filled down through the runner, so that the first bucket cuts an established jet
+    top = R * math.sin(reach) + float(np.abs(ps.positions[:, 1]).max()) + 1.0 * d
+    swept = np.concatenate([_rotate_x(ps.positions, centre, a) for a in np.linspace(angles.min(), angles.max() + omega * t_end, 64)])
+    margin = (layers + 4) * dp + d
+    jet_box = np.array([0.5 * d, 0.0, 0.5 * d])
+    lo = np.minimum(swept.min(axis=0), -jet_box) - margin
+    hi = np.maximum(swept.max(axis=0), jet_box) + margin
+    hi[1] = max(hi[1], top + (math.ceil(2.0 * tank.H_OVER_DP) + 4) * dp)
+    inlet, column, column_vel, column_vol = bucket_scene.jet(3, dp, d, profile, top, lo[1] + 2.0 * dp)
+    scene = Scene(dim=3, dp=dp, domain_lo=tuple(lo), domain_hi=tuple(hi))
+    scene.add_fluid(column, velocities=column_vel, volumes=column_vol)
+    names = []
+    for k, a in enumerate(angles):
+        names.append(f"bucket{k + 1}")
+        scene.add_body(names[-1], _rotate_x(ps.positions, centre, a), _rotate_x(ps.normals, np.zeros(3), a), ps.volumes,
+                       motion=Motion.rotation(omega, centre=tuple(centre), axis=(1.0, 0.0, 0.0)))
+    scene.add_inlet(inlet, duration=t_end)
+    layout = SimpleNamespace(t_end=float(t_end), axis_point=centre, axis=np.array([1.0, 0.0, 0.0]), bodies=names, middle=(sector - 1) // 2,
+                             window=(0.0, t_end), angles=angles, omega=omega, R=R, dim=3, reach=reach,
+                             cv_radius=float(r.max()) + (2.0 * tank.H_OVER_DP + CV_MARGIN) * dp,
+                             cv_half_width=float(np.abs(ps.positions[:, 0]).max()) + (2.0 * tank.H_OVER_DP + CV_MARGIN) * dp)
+    return scene, layout
+
+
+def _rotate_x(points, centre, angle):
+    """Points rotated by ``angle`` [rad] about the x axis through ``centre``."""
+    c, s = math.cos(angle), math.sin(angle)
+    p = np.asarray(points, dtype=float) - centre
+    out = p.copy()
+    out[:, 1] = c * p[:, 1] - s * p[:, 2]
+    out[:, 2] = s * p[:, 1] + c * p[:, 2]
+    return out + centre
+
+
+def _recent_torque(solver, layout):
+    """Mean torque on all buckets over the last write interval [N m] (per metre in 2D)."""
+    loads = solver.body_loads()
+    recent = loads.time > solver.time - OUTPUT_DT
+    total = sum(loads.axial_torque(name)[recent] for name in layout.bodies)
+    return float((total * loads.dt[recent]).sum() / max(loads.dt[recent].sum(), 1e-300))
+
+
+def _compact(f):
+    """The fluid's ids, positions, velocities, masses and the time at one instant (columns 0, 1-3, 4-6, 7, 8)."""
+    fluid = f.fluid
+    return np.concatenate([f.pid[fluid, None].astype(float), f.position[fluid], f.velocity[fluid], f.mass[fluid, None], np.full((int(fluid.sum()), 1), f.time)], axis=1)
+
+
+def _bucket_frame(x, v, layout, t, k):
+    """Positions and velocities relative to bucket k, in its own frame (3D), or relative to the moving section (2D)."""
+    if layout.dim == 2:
+        return x - layout.velocity * t, v - layout.velocity
+    angle = layout.angles[k] + layout.omega * t
+    w = np.cross(layout.omega * layout.axis, x - layout.axis_point)
+    return _rotate_x(x, layout.axis_point, -angle), _rotate_x(v - w, np.zeros(3), -angle)
+
+
+def _relative_outflow(f, layout, b, dp, dim, d):
+    """Relative outflow of the (middle) bucket: gates past both lips, in the bucket's frame."""
+    from analysis.outflow import outflow_angle
+
+    x, v = _bucket_frame(f.position[f.fluid], f.velocity[f.fluid], layout, f.time, layout.middle)
+    lip = b.lip
+    beta = math.radians(b.exit_angle)
+    picked = []
+    for side in (1.0, -1.0) if b.splitter else (1.0,):
+        exit_dir = np.array([side * math.sin(beta), -math.cos(beta)])
+        lip_s = np.array([side * lip[0], lip[1]])
+        rel = x[:, :2] - lip_s
+        along = rel @ exit_dir
+        across = rel @ np.array([-exit_dir[1], exit_dir[0]])
+        gate = (along >= 0.0) & (along <= 0.4 * d) & (np.abs(across) <= 1.5 * d) & (v[:, :2] @ exit_dir > 0.0)
+        if dim == 3:
+            gate &= np.abs(x[:, 2]) <= 0.5 * b.length
+        mirrored = v[gate].copy()
+        mirrored[:, 0] *= side
+        picked.append(mirrored)
+    return outflow_angle(np.concatenate(picked), np.array([0.0, -1.0, 0.0])[:dim], None if dim == 2 else (0.0, 0.0, 1.0))
+
+
+def _balance_torque(before, after, layout):
+    """Momentum-balance torque of the water on the bucket(s) between two write instants [N m]."""
+    from analysis.torque import momentum_balance_torque
+
+    views = [SimpleNamespace(pid=a[:, 0].astype(np.int64), time=a[0, 8] if len(a) else 0.0, position=a[:, 1:4], velocity=a[:, 4:7], mass=a[:, 7],
+                             kind=np.full(len(a), -1)) for a in (before, after)]
+    if not (len(before) and len(after)):
+        return math.nan
+    inside = _control_volume(layout, views[0].time, views[1].time)
+    return momentum_balance_torque(views[0], views[1], inside, layout.axis_point, layout.axis)
+
+
+def _control_volume(layout, t0, t1):
+    """The control volume around the bucket(s) between two instants."""
+    if layout.dim == 3:
+        def inside(x):
+            radial = np.hypot(x[:, 1] - layout.axis_point[1], x[:, 2] - layout.axis_point[2])
+            return (radial <= layout.cv_radius) & (np.abs(x[:, 0]) <= layout.cv_half_width)
+        return inside
+    lo, hi = layout.box
+
+    def inside(x):
+        shift = layout.velocity[1] * np.array([t1, t0])
+        return (x[:, 0] >= lo[0]) & (x[:, 0] <= hi[0]) & (x[:, 1] >= lo[1] + shift[0]) & (x[:, 1] <= hi[1] + shift[1])
+    return inside
+
+
+def _window_mean(t, values, window):
+    """Mean of the interval values ending at the instants t within the window (NaNs skipped)."""
+    m = (t > window[0] + 1e-12) & (t <= window[1] + 1e-12) & np.isfinite(values)
+    return float(values[m].mean()) if m.any() else math.nan
+
+
+def _summarise(solver, series, inputs, layout, b, profile, device):
+    """Torques, power and efficiency against Euler theory."""
+    from analysis.torque import passage_period
+
+    t = series.column("t_s")
+    loads = solver.body_loads()
+    omega, phi, vj, d, dim = inputs["omega"], inputs["phi"], inputs["jet_speed"], inputs["jet_diameter"], inputs["dim"]
+    rho = tank.RHO0
+    r_ = np.linspace(0.0, 0.5 * d, 20001)
+    v_ = np.asarray(profile(r_))
+    jet_power = 0.5 * rho * (2.0 * np.trapezoid(v_**3, r_) if dim == 2 else 2.0 * math.pi * np.trapezoid(v_**3 * r_, r_))
+    flow = 2.0 * np.trapezoid(v_, r_) if dim == 2 else 2.0 * math.pi * np.trapezoid(v_ * r_, r_)
+    if dim == 2:
+        window = layout.window
+        m = (loads.time >= window[0]) & (loads.time <= window[1])
+        torque_vane = float((loads.axial_torque("bucket")[m] * loads.dt[m]).sum() / loads.dt[m].sum())
+        relative_flow = flow - inputs["u"] * (2.0 * 0.5 * d)
+        torque = torque_vane * flow / relative_flow
+        balance = _window_mean(t, series.column("torque_balance_Nm"), window) * flow / relative_flow
+        compared = torque
+    else:
+        tau = passage_period(omega, inputs["n_buckets"])
+        middle = layout.bodies[layout.middle]
+        torque = float((loads.axial_torque(middle) * loads.dt).sum() / tau)
+        window = (0.0, layout.t_end)
+        total = sum(loads.axial_torque(name) for name in layout.bodies)
+        compared = float((total * loads.dt).sum() / loads.dt.sum())
+        balance = _window_mean(t, series.column("torque_balance_Nm"), window)
+    power = torque * omega
+    efficiency = power / jet_power
+    n = series.column("outflow_particles")
+    mu = series.column("outflow_angle_deg")
+    w2 = series.column("outflow_speed_m_s")
+    ok = (n > 0) & np.isfinite(mu) & (t >= (layout.window[0] if dim == 2 else 0.0))
+    beta = float(np.average(mu[ok], weights=n[ok])) if ok.any() else math.nan
+    speed2 = float(np.average(w2[ok], weights=n[ok])) if ok.any() else math.nan
+    theory = euler_efficiency(phi, beta) if math.isfinite(beta) else math.nan
+    theory_design = euler_efficiency(phi, b.exit_angle)
+    error = abs(efficiency - theory) / theory if math.isfinite(theory) and theory > 0 else math.nan
+    difference = (balance - compared) / compared if compared != 0 and math.isfinite(balance) else math.nan
+    final = solver.fields()
+    history = {"t_s": t.tolist(), "torque_Nm": [_finite(v) for v in series.column("torque_Nm")]}
+    curves = [{"name": "torque", "title": "Torque on the bucket(s)", "x_label": "t [s]", "y_label": "T [N m]" + (" per m" if dim == 2 else ""),
+               "series": [{"label": "body torque (write-interval means)", "x": history["t_s"], "y": history["torque_Nm"], "style": "line"}]}]
+    return VerifyResult(
+        case=inputs["name"], metric=METRIC, error=error, reference=REFERENCE, wall_s=solver.wall_s, particles=len(final.pid), steps=solver.steps, device=device,
+        extras={
+            "dim": dim, "walls": inputs["walls"], "dp": inputs["dp"], "dj_over_dp": d / inputs["dp"], "preset": inputs["preset"],
+            "phi": phi, "jet_speed_m_s": vj, "jet_diameter_m": d, "pitch_diameter_m": 2.0 * inputs["R"], "n_buckets": inputs["n_buckets"],
+            "sector": inputs["sector"], "omega_rad_s": omega, "speed_rpm": omega * 30.0 / math.pi, "profile": inputs["profile"],
+            "c0_over_Vj": inputs["c0_factor"], "alpha": inputs["alpha"], "window_s": list(window),
+            "torque_nm": torque, "power_w": power, "jet_power_w": jet_power, "efficiency": efficiency,
+            "torque_body_nm": compared, "torque_balance_nm": _finite(balance), "torque_balance_difference": _finite(difference),
+            "outflow_angle_deg": _finite(beta), "relative_speed_ratio": _finite(speed2 / (vj * (1.0 - phi))) if math.isfinite(speed2) else None,
+            "euler_efficiency": _finite(theory), "euler_efficiency_design": theory_design, "design_exit_angle_deg": b.exit_angle,
+            "fluid_particles": int(np.count_nonzero(final.fluid)), "removed": solver.removed, "penetration_worst": solver.penetration_worst, "torque_history": history, "curves": curves,
+        },
+    )
+
+
+def _finite(value):
+    """A float, or None for NaN (JSON has no NaN)."""
+    return float(value) if np.isfinite(value) else None

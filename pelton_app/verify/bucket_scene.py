@@ -1,0 +1,163 @@
+"""Particles of the bucket cases: a bucket section or its extrusion, a jet through a real inlet.
+
+Everything is in the bucket frame of :mod:`geometry.bucket`: x across the width, the jet along
+−y on the axis x = 0 (z = 0 in 3D), z along the bucket length, the centreline in the plane z = 0.
+
+* :func:`section_walls` fills the section of the bucket's wall — the wetted curve, the lip, the
+  back of the wall and the inlet edge, one closed contour — with boundary layers beneath each
+  face (:func:`geometry.particles.boundary_particles_polyline`): the 2D bucket. Water that
+  spills over the inlet edge or the lip meets a wall with a surface there too, not the inside
+  of a band. The wall is made at least as thick as the kernel's support (``layers`` spacings),
+  so at coarse spacings it is thicker than the bucket's own 8 mm; the wetted curve is unchanged;
+* :func:`extruded_walls` repeats the section along z over the bucket length: the 3D Klemetsen
+  bucket, which is a section extruded with open ends (thesis §6.1.2, "a simplified 2D model of
+  a Pelton bucket");
+* :func:`jet` makes the inlet and the pre-filled column of the jet: the buffer lattice of
+  :func:`sph.inlets.inlet_buffer` continued downstream, each particle at the speed of the
+  profile at its radius, so that the jet enters with the measured profile from the first step.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+def section_walls(bucket, dp, layers):
+    """Boundary particles of the section of a bucket's wall (2D; a single cup's section).
+
+    Parameters
+    ----------
+    bucket : geometry.bucket.ThreeCylinderBucket
+        The bucket.
+    dp : float
+        Particle spacing [m].
+    layers : int
+        Layers beneath the wetted curve.
+
+    Returns
+    -------
+    geometry.particles.ParticleSet
+        Positions (N, 2) [m], normals into the fluid, volumes [m^2].
+    """
+    import dataclasses
+
+    from geometry.particles import boundary_particles_polyline
+
+    thick = dataclasses.replace(bucket, wall_thickness=max(bucket.wall_thickness, layers * dp))
+    outline = np.vstack([thick.cup_curve(), thick.cup_curve(thick.wall_thickness)[::-1]])
+    return boundary_particles_polyline(outline, dp, layers, closed=True, fluid_side="left")
+
+
+def extruded_walls(bucket, dp, layers):
+    """The section's boundary particles repeated along z over the bucket length (3D).
+
+    Returns
+    -------
+    positions : numpy.ndarray, shape (N, 3)
+        [m], z at (k + 1/2) dp - length / 2 over the whole spacings that fit in the length.
+    normals : numpy.ndarray, shape (N, 3)
+        Unit normals into the fluid (no z component).
+    volumes : numpy.ndarray, shape (N,)
+        dp^3 [m^3].
+    """
+    ps = section_walls(bucket, dp, layers)
+    n = max(int(math.floor(bucket.length / dp + 1e-9)), 1)
+    z = (np.arange(n) + 0.5) * dp - 0.5 * n * dp
+    m = len(ps.positions)
+    positions = np.column_stack([np.tile(ps.positions, (n, 1)), np.repeat(z, m)])
+    normals = np.column_stack([np.tile(ps.normals, (n, 1)), np.zeros(n * m)])
+    return positions, normals, np.full(n * m, dp**3)
+
+
+def jet(dim, dp, diameter, profile, plane_y, front_y, ramp=0.0, axis_x=0.0):
+    """The jet along −y on the axis x = ``axis_x``: its inlet at height ``plane_y`` and a column below it.
+
+    Parameters
+    ----------
+    dim : {2, 3}
+        Space dimension.
+    dp : float
+        Particle spacing [m].
+    diameter : float
+        Jet diameter d_j (slot width in 2D) [m].
+    profile : sph.Profile
+        Velocity profile V(r) [m/s].
+    plane_y : float
+        Height of the inlet plane [m].
+    front_y : float
+        Height of the front of the pre-filled column (at most ``plane_y``) [m].
+    ramp : float, optional
+        Ramp-up time of the inlet speed [s].
+    axis_x : float, optional
+        x of the jet axis [m].
+
+    Returns
+    -------
+    inlet : sph.Inlet
+    positions : numpy.ndarray, shape (N, dim)
+        Column particles [m].
+    velocities : numpy.ndarray, shape (N, dim)
+        Their velocities, V(r) along −y [m/s].
+    volumes : numpy.ndarray, shape (N,)
+        Their volumes (the inlet's site volume) [m^dim].
+    """
+    from sph import Inlet
+    from sph.inlets import inlet_buffer
+
+    down = np.zeros(dim)
+    down[1] = -1.0
+    centre = np.zeros(dim)
+    centre[:2] = axis_x, plane_y
+    inlet = Inlet(centre=tuple(centre), direction=tuple(down), diameter=diameter, profile=profile, ramp=ramp)
+    layers = int(round((plane_y - front_y) / dp))
+    if layers <= 0:
+        return inlet, np.empty((0, dim)), np.empty((0, dim)), np.empty(0)
+    front_centre = centre.copy()
+    front_centre[1] = front_y
+    front = Inlet(centre=tuple(front_centre), direction=tuple(down), diameter=diameter, profile=profile)
+    # the buffer of an inlet at the front, stacked upstream: the column up to the inlet plane
+    column, radii, site_volume = inlet_buffer(front, dim, dp, layers)
+    speed = profile(radii) if ramp == 0.0 else np.zeros(len(radii))
+    return inlet, column[:, :dim], speed[:, None] * down[None, :], np.full(len(column), site_volume)
+
+
+def momentum_flux(profile, diameter, dim, rho):
+    """Momentum flux of a jet, rho ∫ V² dA [N] (3D) or [N/m] (2D).
+
+    Examples
+    --------
+    >>> from sph import Profile
+    >>> round(momentum_flux(Profile.uniform(2.0), 0.1, 2, 1000.0), 6)
+    400.0
+    """
+    radius = 0.5 * diameter
+    r = np.linspace(0.0, radius, 20001)
+    v2 = np.asarray(profile(r)) ** 2
+    if dim == 2:
+        return float(2.0 * rho * np.trapezoid(v2, r))
+    return float(2.0 * math.pi * rho * np.trapezoid(v2 * r, r))
+
+
+def surface_layer(positions, curve, dp):
+    """Mask of the wall particles of the surface layer: within one spacing of the wetted curve.
+
+    Parameters
+    ----------
+    positions : array_like, shape (N, 2) or (N, 3)
+        Wall particles; only x and y are used [m].
+    curve : array_like, shape (M, 2)
+        The wetted curve [m].
+    dp : float
+        Particle spacing [m].
+    """
+    from analysis.wall_pressure import particles_along_curve
+
+    xy = np.asarray(positions, dtype=float)[:, :2]
+    near = particles_along_curve(xy, curve, np.arange(len(curve), dtype=float), dp)
+    mask = np.zeros(len(xy), dtype=bool)
+    mask[near.index] = True
+    return mask
+
+
+__all__ = ["extruded_walls", "jet", "momentum_flux", "section_walls", "surface_layer"]

@@ -1,0 +1,402 @@
+r"""Verification case ``bucket-static``: the jet in Klemetsen's static bucket (thesis ch. 6).
+
+The rig of Klemetsen (2010) that Furnes (2013) simulated with DualSPHysics: a jet of
+d_j = 37 mm at U0 = 20 m/s into a static bucket of three cylinder shapes
+(:func:`geometry.bucket.klemetsen`, reconstructed there), with the pitot-measured jet profile
+(thesis appendix B.4, :meth:`sph.Profile.klemetsen`) through a buffer-zone inlet
+(:class:`sph.Inlet`) — what the thesis could not do — or a uniform jet for comparison, and
+walls of Adami et al. (2012) without repulsive forces, free-slip for the artificial viscosity
+(:data:`WALL_VISCOSITY`) and pushing only (``wall_tension = False`` of :class:`sph.Physics`: a
+sheet leaves the lip at zero pressure instead of wrapping round it by suction).
+
+* **3D**: the bucket section extruded over its 0.1 m length with open ends, the round jet on
+  its axis in the plane z = 0 of the centreline;
+* **2D**: the section itself with a slot jet of width d_j (the "simplified 2D model of a Pelton
+  bucket" of the thesis task), for quick runs. With no sideways spreading the 2D film stays as
+  thick as the jet, so its wall pressure exceeds the 3D bucket's away from the impact: the 2D
+  case checks the machinery and the outflow angle, the 3D case the pressure.
+
+The inlet plane lies :data:`INLET_HEIGHT` d_j above the inlet edge, the jet column is pre-filled
+down to the height of the inlet edge, the jet's outer edge :data:`EDGE_CLEARANCE` spacing inside
+the inlet edge. Gravity acts along the jet (−y; its effect is of order
+g L / U0² = 1/400). Particles leave through the domain's faces beyond the lip, the open ends and
+the inlet edge.
+
+Outputs, time-averaged over the second half of the run (the quasi-steady window: the water
+reaches the lip at t ≈ 8 ms and the flow is settled from about 15 ms), every quantity also as a
+time history:
+
+* **Cp(θ)** along the centreline: the pressure of the bucket's surface-layer particles next
+  to the centreline (:mod:`analysis.wall_pressure`), normalised as Cp = p / (ρ U0²) — the
+  normalisation of the thesis's post-processing script (appendix B.6 divides the bucket
+  pressure by 1e3 · 20²) and of its plate case; the comparison with p / (½ ρ U0²) is reported
+  beside it (``error_half_rho_u2``). The ``error`` is the RMS of Cp − Cp_measured at the six tap
+  angles, each read as the mean over the particles within ±1.5 dp of arc of the tap;
+* the **outflow angle** β: the deflection from the jet direction of the particles crossing an
+  exit gate just past the lip (the band 0-:data:`GATE_LENGTH` d_j beyond the lip along the
+  lip's tangent), in the section plane, strays excluded (:mod:`analysis.outflow`), against
+  the observed 142.4° ± 3° (Klemetsen 2010; Fluent 140°, CFX 142°, DualSPHysics 139°, thesis
+  table 6.4.2). The thesis calls it "the position angle the main flow is leaving the bucket";
+  its value, and its use in the momentum balance, make it the deflection β of eq. 3.1.4;
+* the **film thickness** along the centreline (:mod:`analysis.film`), which the thesis computed
+  but could not compare;
+* the **force** on the bucket along the jet against the momentum theory M (1 − cos β) with the
+  measured β, M = ρ ∫ V² dA the jet's momentum flux (ρ Q V_j for a uniform jet): ``force_ratio``.
+
+References
+----------
+K. Furnes (2013). Flow in Pelton turbines. MSc thesis, NTNU, ch. 6, table 6.4.2, appendix B.
+L. E. Klemetsen (2010). An experimental and numerical study of the free surface Pelton bucket
+flow. MSc thesis, NTNU.
+S. Adami, X. Y. Hu, N. A. Adams (2012). A generalized wall boundary condition for smoothed
+particle hydrodynamics. J. Comput. Phys. 231, 7057-7075.
+"""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+
+from pelton_app.verify import bucket_scene, tank
+from pelton_app.verify.case import Prepared, drive
+from pelton_app.verify.result import VerifyInputError, VerifyResult
+
+NAME = "bucket-static"
+DIAMETER = 0.037
+"""Jet diameter d_j [m] (thesis table 6.1.1)."""
+JET_SPEED = 20.0
+"""Nominal jet speed U0 [m/s], the Cp normalisation (thesis table 6.1.1)."""
+MEASURED_THETA = (61.5, 91.0, 111.0, 126.0, 144.0, 150.0)
+"""Position angles of Klemetsen's pressure taps on the centreline [deg] (thesis appendix B.5)."""
+MEASURED_CP = (0.105, 0.142, 0.210, 0.322, 0.419, 0.404)
+"""Measured wall pressure at the taps, read as p / (rho U0^2) [-] (thesis appendix B.5)."""
+MEASURED_OUTFLOW = (142.4, 3.0)
+"""Observed outflow angle and its uncertainty [deg] (thesis table 6.4.2)."""
+PEER_OUTFLOW = {"Fluent": 140.0, "CFX": 142.0, "DualSPHysics (Furnes 2013)": 139.0}
+"""Outflow angles of other solvers [deg] (thesis table 6.4.2)."""
+ALPHA = 0.1
+"""Artificial viscosity coefficient [-] (thesis table 6.1.1)."""
+PENETRATION_ALLOWANCE = 10
+"""Fluid particles that may be inside the bucket's wall at one check before the run stops [-]
+(:class:`sph.Physics` ``penetration_allowance``): the open ends and the inlet edge shed single
+particles into the wall; the worst count is reported as ``penetration_worst``."""
+WALL_VISCOSITY = 0.0
+"""Factor on the artificial viscosity between water and bucket [-] (:class:`sph.Physics`
+``wall_viscosity``): free-slip. The artificial viscosity of these resolutions is that of a
+Reynolds number of order 100 on the film (alpha h c0 / 8, Monaghan 2005); against the wall it
+grows a slow layer a third of the film thick that turns the jet short of the lip, where the
+real bucket flow, at Reynolds numbers of 10^5-10^6, loses 1-2 % to friction (Zhang 2016)."""
+C0_FACTOR = 10.0
+"""Speed of sound over U0 [-] (thesis: c0 ~ 250 m/s = 12.5 U0; the jet-plate case found 10 enough)."""
+T_END = 0.04
+"""Simulated time [s]; the second half is the averaging window."""
+OUTPUT_DT = 5e-4
+"""Write interval [s]."""
+INLET_HEIGHT = 3.0
+"""Height of the inlet plane above the inlet edge [d_j]: where the jet is free, at zero pressure
+(a plane jet's axis pressure is 0.002 p_s three widths upstream of a wall,
+:mod:`pelton_app.verify.jet_plate`); an inlet nearer the impact would impose the jet's speed
+where it should already have slowed down."""
+EDGE_CLEARANCE = 1.0
+"""Clearance between the jet's outer edge and the inlet edge [dp]: the reconstruction has the
+edge graze the jet (:func:`geometry.bucket.klemetsen`), and the outermost particle column of a
+grazing jet, half a spacing from the edge, sheds particles onto its blunt face (the run stops
+on wall penetration there at d_j/dp = 20); one spacing of clearance, vanishing with dp, keeps
+the jet clear of it."""
+GATE_LENGTH = 0.4
+"""Length of the exit gate past the lip along the lip's tangent [d_j]."""
+FILM_STATIONS = 40
+"""Stations of the film thickness along the centreline [-]."""
+TAP_HALF_ARC = 1.5
+"""Half-width of a tap's reading, as arc length in dp [-]."""
+PROFILES = ("measured", "uniform")
+"""Jet profiles: Klemetsen's pitot profile (core 20.55 m/s for U0 = 20 m/s) or uniform U0."""
+DIMS = (2, 3)
+"""Space dimensions; the first is the default."""
+DEFAULT_DP = {2: DIAMETER / 20, 3: 0.002}
+"""Default particle spacing [m]: d_j/dp = 20 in 2D, dp = 2 mm in 3D."""
+DP_SERIES = {2: (DIAMETER / 10, DIAMETER / 20, DIAMETER / 40), 3: (0.002, 0.0015, 0.001)}
+"""Spacings of the convergence study [m] (3D: the issue's 2, 1.5 and 1 mm)."""
+EXTENTS = ()
+"""No length must be a whole number of spacings (the curved walls are sampled on the lattice)."""
+MIN_ACROSS = 6
+"""Fewest particles across the jet [-]."""
+COLUMNS = {
+    "t_s": "simulated time [s]",
+    "force_jet_N": "force of the water on the bucket along the jet, mean over the last write interval [N] (2D: per metre)",
+    "outflow_angle_deg": "deflection of the main outflow from the jet direction, in the section plane [deg]",
+    "outflow_spread_deg": "standard deviation of that deflection over the main-flow particles in the exit gate [deg]",
+    "outflow_particles": "main-flow particles in the exit gate [-]",
+    "outflow_strays": "particles in the exit gate excluded as strays [-]",
+    "fluid_particles": "fluid particles in the domain [-]",
+}
+METRIC = "RMS of Cp = p / (rho U0^2) - Cp_measured at Klemetsen's six centreline taps"
+REFERENCE = "Klemetsen (2010) pressure taps and outflow 142.4 deg +- 3 (Furnes 2013, NTNU MSc thesis, ch. 6, app. B.5)"
+SUMMARY = "jet in Klemetsen's static bucket (2D section, 3D): Cp(theta), outflow angle, film thickness, force"
+
+
+def jet_profile(profile, jet_speed):
+    """The inlet profile: ``"measured"`` (Klemetsen's shape, scaled with U0) or ``"uniform"``."""
+    from sph import Profile
+
+    if profile not in PROFILES:
+        raise VerifyInputError(f"jet profile {profile!r} is unknown: use {' or '.join(PROFILES)}")
+    if not (isinstance(jet_speed, (int, float)) and math.isfinite(jet_speed) and jet_speed > 0.0):
+        raise VerifyInputError(f"jet_speed must be a positive speed in m/s (got {jet_speed!r})")
+    if profile == "uniform":
+        return Profile.uniform(float(jet_speed))
+    measured = Profile.klemetsen(0.5 * DIAMETER)
+    return measured.scaled(max(measured.v) * jet_speed / JET_SPEED)
+
+
+def prepare(dp=None, device="cpu", walls="adami", dim=None, *, profile="measured", jet_speed=JET_SPEED, alpha=ALPHA, c0_factor=C0_FACTOR, t_end=T_END, physics=None):
+    """Set up the jet in the static bucket.
+
+    Parameters
+    ----------
+    dp : float, optional
+        Particle spacing [m]; at least :data:`MIN_ACROSS` across the jet. None takes
+        :data:`DEFAULT_DP`.
+    device : str, optional
+        Warp device.
+    walls : {"adami", "dbc"}, optional
+        Wall condition.
+    dim : {2, 3}, optional
+        Space dimension (2 if None).
+    profile : {"measured", "uniform"}, optional
+        Jet velocity profile.
+    jet_speed : float, optional
+        Nominal jet speed U0 [m/s].
+    alpha : float, optional
+        Artificial viscosity coefficient [-].
+    c0_factor : float, optional
+        Speed of sound over U0 [-].
+    t_end : float, optional
+        Simulated time [s]; the averaging window is its second half.
+    physics : dict, optional
+        Overrides of the scheme's settings (:func:`pelton_app.verify.tank.physics_overrides`).
+
+    Returns
+    -------
+    Prepared
+    """
+    from geometry.bucket import klemetsen
+    from sph import Scene
+
+    dim = tank.check_dim(dim, DIMS)
+    device, walls = tank.check_device(device), tank.check_walls(walls)
+    dp = DEFAULT_DP[dim] if dp is None else dp
+    if not (isinstance(dp, (int, float)) and math.isfinite(dp) and dp > 0.0):
+        raise VerifyInputError(f"dp must be a positive length in metres (got {dp!r})")
+    if DIAMETER / dp < MIN_ACROSS - 1e-9:
+        raise VerifyInputError(f"dp = {dp:g} m is too coarse: the jet ({DIAMETER} m) needs {MIN_ACROSS} particles across, dp <= {DIAMETER / MIN_ACROSS:.4g} m")
+    if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end >= 4 * OUTPUT_DT):
+        raise VerifyInputError(f"t_end must be a time in seconds of at least {4 * OUTPUT_DT:g} s (got {t_end!r})")
+    c0_factor = tank.check_c0_factor(c0_factor)
+    inlet_profile = jet_profile(profile, jet_speed)
+    overrides = tank.physics_overrides(physics)
+
+    bucket = klemetsen()
+    layers = tank.wall_layers()
+    d = DIAMETER
+    if dim == 2:
+        ps = bucket_scene.section_walls(bucket, dp, layers)
+        wall_pos, wall_normals, wall_volumes = ps.positions, ps.normals, ps.volumes
+    else:
+        wall_pos, wall_normals, wall_volumes = bucket_scene.extruded_walls(bucket, dp, layers)
+    edge, lip = bucket.inlet_edge, bucket.lip
+    plane_y = edge[1] + INLET_HEIGHT * d
+    inlet, column, column_vel, column_vol = bucket_scene.jet(dim, dp, d, inlet_profile, plane_y, edge[1], axis_x=EDGE_CLEARANCE * dp)
+
+    margin = (layers + 2) * dp
+    buffer_top = plane_y + (math.ceil(2.0 * tank.H_OVER_DP) + 4) * dp
+    lo = [-0.5 * d - 1.5 * d, float(wall_pos[:, 1].min()) - margin]
+    hi = [lip[0] + 1.0 * d, buffer_top]
+    if dim == 3:
+        lo.append(-0.5 * bucket.length - 0.5 * d)
+        hi.append(0.5 * bucket.length + 0.5 * d)
+    scene = Scene(dim=dim, dp=dp, domain_lo=tuple(lo), domain_hi=tuple(hi))
+    scene.add_fluid(column, velocities=column_vel, volumes=column_vol)
+    scene.add_body("bucket", wall_pos, wall_normals, wall_volumes)
+    scene.add_inlet(inlet, duration=t_end)
+    u0 = float(jet_speed)
+    gravity = (0.0, -tank.GRAVITY, 0.0)
+    scheme = tank.physics(walls, c0_factor * u0, alpha, {"wall_viscosity": WALL_VISCOSITY, "wall_tension": False, "penetration_allowance": PENETRATION_ALLOWANCE, **overrides}).replace(gravity=gravity)
+
+    probe = _centreline_probe(bucket, wall_pos, dp, dim)
+    h = tank.H_OVER_DP * dp
+    rho_u2 = tank.RHO0 * u0**2
+    exit_dir = np.array([math.sin(math.radians(bucket.exit_angle)), -math.cos(math.radians(bucket.exit_angle))])
+    jet_dir = np.array([0.0, -1.0, 0.0])[:dim]
+
+    def sample(solver):
+        f = solver.fields()
+        body = f.kind == 0
+        p = f.pressure[body][probe.wall]
+        fluid = f.fluid
+        x, v = f.position[fluid, :dim], f.velocity[fluid, :dim]
+        along = (x[:, :2] - lip) @ exit_dir
+        across = (x[:, :2] - lip) @ np.array([-exit_dir[1], exit_dir[0]])
+        in_gate = (along >= 0.0) & (along <= GATE_LENGTH * d) & (np.abs(across) <= 1.5 * d) & (v[:, :2] @ exit_dir > 0.0)
+        from analysis.outflow import outflow_angle
+
+        out = outflow_angle(v[in_gate], jet_dir, None if dim == 2 else (0.0, 0.0, 1.0))
+        loads = solver.body_loads()
+        recent = loads.time > solver.time - OUTPUT_DT
+        force = (loads.force[recent, 0] * loads.dt[recent, None]).sum(axis=0) / max(loads.dt[recent].sum(), 1e-300)
+        return {
+            "t_s": solver.time,
+            "force_jet_N": float(force[:dim] @ jet_dir),
+            "outflow_angle_deg": out.angle_deg,
+            "outflow_spread_deg": out.spread_deg,
+            "outflow_particles": out.used,
+            "outflow_strays": out.excluded,
+            "fluid_particles": int(np.count_nonzero(fluid)),
+            "cp_wall": p / rho_u2,
+            "film_m": _film(f, probe, h, dim),
+        }
+
+    def summarise(solver, series):
+        return _summarise(solver, series, dict(dim=dim, walls=walls, dp=dp, profile=profile, jet_speed=u0, alpha=alpha, c0_factor=c0_factor, t_end=t_end), probe, inlet_profile, device)
+
+    settings = {"dp": dp, "dim": dim, "walls": walls, "profile": profile, "jet_speed": u0, "alpha": alpha, "c0_factor": c0_factor, "t_end": t_end}
+    return Prepared(NAME, scene, scheme, float(t_end), OUTPUT_DT, sample, summarise, settings)
+
+
+def run(dp=None, device="cpu", walls="adami", dim=None, **options):
+    """Run the static bucket and compare with Klemetsen's measurements (see :func:`prepare`).
+
+    Returns
+    -------
+    VerifyResult
+        ``error``: RMS of Cp - Cp_measured at the taps [-]. Extras: ``outflow_angle_deg``,
+        ``outflow_spread_deg``, ``outflow_error_deg`` (against 142.4 deg), ``force_ratio``
+        (mean force along the jet over M (1 - cos beta) with the measured beta),
+        ``force_ratio_design`` (with the bucket's exit angle), ``error_half_rho_u2``, ``cp_taps``,
+        the Cp(theta) and film-thickness curves, the window, resolution and particle counts.
+    """
+    return drive(prepare(dp, device, walls, dim, **options), device)
+
+
+def _centreline_probe(bucket, wall_pos, dp, dim):
+    """The surface-layer wall particles next to the centreline with their θ, and the film stations."""
+    from analysis.wall_pressure import particles_along_curve
+
+    c = bucket.centreline()
+    near_plane = np.ones(len(wall_pos), dtype=bool) if dim == 2 else np.abs(wall_pos[:, 2]) < dp
+    idx = np.flatnonzero(near_plane)
+    near = particles_along_curve(wall_pos[idx, :2], c.points[:, :2], c.theta, dp)
+    wall = idx[near.index]
+    order = np.argsort(near.parameter)
+    stations = np.linspace(0, len(c.points) - 1, FILM_STATIONS).round().astype(int)
+    radius = np.interp(near.parameter[order], c.theta[::-1], c.radius[::-1])
+    return SimpleNamespace(
+        wall=wall[order], theta=near.parameter[order], arc_deg=np.degrees(TAP_HALF_ARC * dp / radius),
+        stations=c.points[stations, :dim], normals=c.normals[stations, :dim], station_theta=c.theta[stations],
+    )
+
+
+def _film(f, probe, h, dim):
+    """Film thickness at the centreline stations [m], from the particles near the plane z = 0."""
+    from analysis.film import film_thickness
+
+    if dim == 3:
+        near = np.abs(f.position[:, 2]) < 2.5 * h
+        f = SimpleNamespace(dim=3, position=f.position[near], density=f.density[near], mass=f.mass[near], kind=f.kind[near])
+    return film_thickness(f, probe.stations, probe.normals, h, kinds=(-1, 0), max_thickness=1.5 * DIAMETER)
+
+
+def _summarise(solver, series, inputs, probe, inlet_profile, device):
+    """Window means, the comparison with the measurements and the curves of the report."""
+    from analysis.wall_pressure import mean_at
+
+    dim, dp, u0 = inputs["dim"], inputs["dp"], inputs["jet_speed"]
+    t = series.column("t_s")
+    window = t >= 0.5 * inputs["t_end"] - 1e-12
+    cp = series.stack("cp_wall")[window].mean(axis=0)
+    half_width = [probe.arc_deg[np.argmin(np.abs(probe.theta - th))] for th in MEASURED_THETA]
+    cp_taps = np.array([mean_at(probe.theta, cp, [th], w)[0] for th, w in zip(MEASURED_THETA, half_width)])
+    measured = np.asarray(MEASURED_CP)
+    error = float(np.sqrt(np.nanmean((cp_taps - measured) ** 2))) if np.isfinite(cp_taps).any() else math.nan
+    error_half = float(np.sqrt(np.nanmean((2.0 * cp_taps - measured) ** 2))) if np.isfinite(cp_taps).any() else math.nan
+
+    n = series.column("outflow_particles")[window]
+    mu = series.column("outflow_angle_deg")[window]
+    sd = series.column("outflow_spread_deg")[window]
+    ok = (n > 0) & np.isfinite(mu)
+    if ok.any():
+        beta = float(np.average(mu[ok], weights=n[ok]))
+        spread = float(math.sqrt(np.average(sd[ok] ** 2 + (mu[ok] - beta) ** 2, weights=n[ok])))
+    else:
+        beta = spread = math.nan
+    momentum = bucket_scene.momentum_flux(inlet_profile, DIAMETER, dim, tank.RHO0)
+    jet_dir = np.array([0.0, -1.0, 0.0])[:dim]
+    force = float(solver.body_loads().mean_force("bucket", 0.5 * inputs["t_end"], np.inf)[:dim] @ jet_dir)
+    theory = momentum * (1.0 - math.cos(math.radians(beta))) if math.isfinite(beta) else math.nan
+    from geometry.bucket import klemetsen
+
+    design_beta = klemetsen().exit_angle
+    film = series.stack("film_m")[window].mean(axis=0)
+    bins = np.arange(40.0, 206.0, 4.0)
+    centres = 0.5 * (bins[1:] + bins[:-1])
+    which = np.digitize(probe.theta, bins) - 1
+    cp_binned = [_finite(cp[which == k].mean()) if np.any(which == k) else None for k in range(len(centres))]
+    final = solver.fields()
+    curves = [
+        {"name": "cp_theta", "title": "Centreline wall pressure", "x_label": "position angle θ [deg]", "y_label": "Cp = p / (ρ U0²) [-]",
+         "series": [{"label": "SPH, window mean", "x": centres.tolist(), "y": cp_binned, "style": "line"},
+                    {"label": "Klemetsen (2010), taps", "x": list(MEASURED_THETA), "y": list(MEASURED_CP), "style": "points"},
+                    {"label": "taps read as p / (½ ρ U0²)", "x": list(MEASURED_THETA), "y": [v / 2.0 for v in MEASURED_CP], "style": "points"}]},
+        {"name": "film", "title": "Water-film thickness on the centreline", "x_label": "position angle θ [deg]", "y_label": "film thickness / d_j [-]",
+         "series": [{"label": "SPH, window mean", "x": probe.station_theta.tolist(), "y": [_finite(v / DIAMETER) for v in film], "style": "line"}]},
+        {"name": "outflow", "title": "Outflow angle", "x_label": "t [s]", "y_label": "β [deg]",
+         "series": [{"label": "SPH", "x": t.tolist(), "y": [_finite(v) for v in series.column("outflow_angle_deg")], "style": "line"},
+                    {"label": "observed 142.4°", "x": [float(t[0]), float(t[-1])], "y": [MEASURED_OUTFLOW[0]] * 2, "style": "line"}]},
+    ]
+    return VerifyResult(
+        case=NAME,
+        metric=METRIC,
+        error=error,
+        reference=REFERENCE,
+        wall_s=solver.wall_s,
+        particles=len(final.pid),
+        steps=solver.steps,
+        device=device,
+        extras={
+            "dim": dim,
+            "walls": inputs["walls"],
+            "dp": dp,
+            "dj_over_dp": DIAMETER / dp,
+            "profile": inputs["profile"],
+            "jet_speed_m_s": u0,
+            "c0_over_U0": inputs["c0_factor"],
+            "alpha": inputs["alpha"],
+            "window_s": [0.5 * inputs["t_end"], inputs["t_end"]],
+            "cp_normalisation": "p / (rho U0^2)",
+            "cp_taps": [_finite(v) for v in cp_taps],
+            "cp_measured": list(MEASURED_CP),
+            "theta_taps_deg": list(MEASURED_THETA),
+            "error_half_rho_u2": error_half,
+            "outflow_angle_deg": _finite(beta),
+            "outflow_spread_deg": _finite(spread),
+            "outflow_angle_reference_deg": MEASURED_OUTFLOW[0],
+            "outflow_error_deg": _finite(beta - MEASURED_OUTFLOW[0]),
+            "force_jet_N": force,
+            "momentum_flux_N": momentum,
+            "force_ratio": _finite(force / theory) if math.isfinite(theory) else None,
+            "force_ratio_design": force / (momentum * (1.0 - math.cos(math.radians(design_beta)))),
+            "film_theta_deg": probe.station_theta.tolist(),
+            "film_thickness_m": [_finite(v) for v in film],
+            "fluid_particles": int(np.count_nonzero(final.fluid)),
+            "removed": solver.removed,
+            "penetration_worst": solver.penetration_worst,
+            "curves": curves,
+        },
+    )
+
+
+def _finite(value):
+    """A float, or None for NaN (JSON has no NaN)."""
+    return float(value) if np.isfinite(value) else None

@@ -1,0 +1,371 @@
+"""The HTML report of a run directory: one self-contained page an engineer can forward.
+
+:func:`write_report` reads a run directory as ``pelton simulate`` writes it
+
+=========================== ==============================================================
+``case.toml``               the resolved case, printed as it is
+``summary.json``            case, result (contract keys and extras), settings, run facts,
+                            health, versions
+``timeseries.csv``          ``t_s`` [s], then scalar columns named with their units
+``snapshots/particles.pvd`` the particle snapshots (:mod:`reports.vtk`)
+=========================== ==============================================================
+
+and writes ``report.html`` beside them from the jinja2 template ``templates/report.html.j2``:
+the case and its settings; the key numbers against their references with errors; time
+histories; the result's curves; pictures of the flow; error against run time where the result
+has a convergence study; health and conservation figures; versions, device and run time.
+Plots are inline SVG and renders inline PNG (``data:`` URIs), the style sheet is in the page, and
+nothing is fetched from the network, so the file alone is the report. Any part that the run
+directory lacks (an interrupted run with no snapshot yet, a result without curves) is left out.
+
+The same template renders any summary-like mapping (:func:`write_summary_report`), such as the
+report of ``pelton design``.
+"""
+
+from __future__ import annotations
+
+import base64
+import csv
+import json
+import math
+import os
+from datetime import datetime, timezone
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+
+from reports.quantities import format_number, is_scalar, split_unit
+
+CONTRACT_KEYS = ("case", "metric", "error", "reference", "wall_s", "particles", "steps", "device")
+"""Keys of a verification result that are not extras (ARCHITECTURE.md)."""
+
+STRUCTURED_KEYS = ("curves", "convergence")
+"""Non-scalar result entries that the report draws."""
+
+REFERENCE_SUFFIX = "_reference"
+"""A result key ``<name>_reference`` holds the reference value of ``<name>``."""
+
+REPORT_NAME = "report.html"
+
+
+class ReportInputError(ValueError):
+    """A run directory or summary that cannot be reported; the message names the file or key."""
+
+
+def read_summary(run_dir: Path) -> dict:
+    """The ``summary.json`` of a run directory as a dict.
+
+    Raises
+    ------
+    ReportInputError
+        When the folder or the file is missing, the file is not JSON, or it is not an object
+        whose ``result`` (if any) is an object.
+    """
+    if not run_dir.is_dir():
+        raise ReportInputError(f"{run_dir} is not a run directory (no such folder)")
+    path = run_dir / "summary.json"
+    if not path.is_file():
+        raise ReportInputError(f"{run_dir} is not a run directory: it has no summary.json")
+    try:
+        summary = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as err:
+        raise ReportInputError(f"{path} is not valid JSON: {err}") from None
+    if not isinstance(summary, dict):
+        raise ReportInputError(f"{path} must hold a JSON object, not {type(summary).__name__}")
+    if not isinstance(summary.get("result", {}), dict):
+        raise ReportInputError(f"{path}: 'result' must be an object")
+    return summary
+
+
+def read_timeseries(path: Path) -> dict[str, np.ndarray]:
+    """The columns of a time-series CSV (header row of names, then numbers; empty cells as NaN).
+
+    Raises
+    ------
+    ReportInputError
+        When the file has no header, a row has the wrong number of cells, or a cell is not a
+        number.
+    """
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    if not rows:
+        raise ReportInputError(f"{path} is empty: it needs a header row of column names")
+    header, body = rows[0], [r for r in rows[1:] if r]
+    values = np.full((len(body), len(header)), np.nan)
+    for i, row in enumerate(body):
+        if len(row) != len(header):
+            raise ReportInputError(f"{path}, line {i + 2}: {len(row)} cells for {len(header)} columns")
+        for j, cell in enumerate(row):
+            try:
+                values[i, j] = float(cell) if cell.strip() else math.nan
+            except ValueError:
+                raise ReportInputError(f"{path}, line {i + 2}, column {header[j]!r}: {cell!r} is not a number") from None
+    return {name: values[:, j] for j, name in enumerate(header)}
+
+
+def key_numbers(result: Mapping) -> list[dict]:
+    """Rows of the key-numbers table: every scalar extra of a result with its unit and reference.
+
+    Parameters
+    ----------
+    result : mapping
+        A result (contract keys and extras); ``<name>_reference`` gives the reference of
+        ``<name>``.
+
+    Returns
+    -------
+    list of dict
+        ``name, label, unit, value, reference, error`` (texts), ``error`` the relative deviation
+        from the reference in percent where both are numbers and the reference is not zero.
+
+    Examples
+    --------
+    >>> [(r["label"], r["unit"], r["value"], r["reference"], r["error"])
+    ...  for r in key_numbers({"case": "x", "force_y_N": 98.0, "force_y_N_reference": 100.0, "dim": 2})]
+    [('force y', 'N', '98', '100', '-2.00 %'), ('space dimension', '-', '2', '', '')]
+    """
+    rows = []
+    for name, value in result.items():
+        if name in CONTRACT_KEYS or name.endswith(REFERENCE_SUFFIX) or not is_scalar(value):
+            continue
+        reference = result.get(name + REFERENCE_SUFFIX)
+        error = ""
+        if _number(value) and _number(reference) and reference != 0:
+            error = f"{100.0 * (value - reference) / abs(reference):+.2f} %"
+        quantity = split_unit(name)
+        rows.append({
+            "name": name,
+            "label": quantity.label or name,
+            "unit": quantity.unit,
+            "value": format_number(value),
+            "reference": format_number(reference) if is_scalar(reference) else "",
+            "error": error,
+        })
+    return rows
+
+
+def _number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def flatten(mapping: Mapping, prefix: str = "") -> list[tuple[str, str]]:
+    """(dotted key, text) pairs of a nested mapping, for a settings table.
+
+    Examples
+    --------
+    >>> flatten({"dp_m": 0.002, "jet": {"velocity_m_s": 5.0, "profile": [1, 2]}, "walls": None})
+    [('dp_m', '0.002'), ('jet.velocity_m_s', '5'), ('jet.profile', '1, 2'), ('walls', '-')]
+    """
+    pairs = []
+    for key, value in mapping.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            pairs += flatten(value, name + ".")
+        elif isinstance(value, (list, tuple)):
+            text = ", ".join(format_number(v) if is_scalar(v) else json.dumps(v) for v in value)
+            pairs.append((name, text if len(text) <= 160 else text[:157] + "..."))
+        else:
+            pairs.append((name, "-" if value is None else format_number(value)))
+    return pairs
+
+
+def data_uri(content: str | bytes, mime: str) -> str:
+    """A ``data:`` URI of an image (SVG text or PNG bytes), base64-encoded."""
+    raw = content.encode() if isinstance(content, str) else content
+    return f"data:{mime};base64,{base64.b64encode(raw).decode('ascii')}"
+
+
+def _svg_figures(plots) -> list[dict]:
+    return [{"title": p.title, "src": data_uri(p.svg, "image/svg+xml")} for p in plots]
+
+
+def report_context(summary: Mapping, case_toml: str | None = None, table: Mapping | None = None,
+                   pictures=()) -> dict:
+    """What the template shows, from a summary and the optional parts of a run.
+
+    Parameters
+    ----------
+    summary : mapping
+        As ``summary.json`` (``case, name, description, result, settings, wall_s, device,
+        particles, steps, started_at, finished_at, status, cause, versions, health``); every
+        key is optional.
+    case_toml : str, optional
+        Text of the resolved case file.
+    table : mapping of str to array, optional
+        Time-series columns with ``t_s`` [s].
+    pictures : sequence of reports.render.Picture
+        Flow pictures.
+
+    Returns
+    -------
+    dict
+        The template's variables.
+
+    Raises
+    ------
+    ReportInputError
+        When the result's curves, the convergence rows or the time series cannot be drawn.
+    """
+    from reports import plots
+
+    result = dict(summary.get("result") or {})
+    try:
+        histories = plots.time_histories(table) if table is not None and len(table.get("t_s", [])) else []
+        curves = plots.curves(result.get("curves") or [])
+        rows = (result.get("convergence") or {}).get("rows") or []
+        convergence = [plots.convergence(rows)] if rows else []
+    except (ValueError, TypeError, AttributeError) as err:
+        raise ReportInputError(f"cannot draw the results: {err}") from None
+    health = summary.get("health") or {}
+    error = result.get("error")
+    numbers = key_numbers(result)
+    run_facts = [(label, format_number(value) if is_scalar(value) else "-") for label, value in (
+        ("status", summary.get("status")),
+        ("device", summary.get("device", result.get("device"))),
+        ("wall time [s]", summary.get("wall_s", result.get("wall_s"))),
+        ("particles", summary.get("particles", result.get("particles"))),
+        ("time steps", summary.get("steps", result.get("steps"))),
+        ("started", summary.get("started_at")),
+        ("finished", summary.get("finished_at")),
+    ) if value is not None]
+    return {
+        "title": summary.get("name") or summary.get("case") or "pelton run",
+        "case": summary.get("case"),
+        "description": summary.get("description"),
+        "status": summary.get("status"),
+        "cause": summary.get("cause"),
+        "case_toml": case_toml,
+        "settings": flatten(summary.get("settings") or {}),
+        "metric": result.get("metric"),
+        "error": f"{100.0 * error:.2f} %" if _number(error) else None,
+        "reference": result.get("reference"),
+        "key_numbers": numbers,
+        "has_reference": any(row["reference"] for row in numbers),
+        "histories": _svg_figures(p for p in histories if not p.group.health),
+        "health_histories": _svg_figures(p for p in histories if p.group.health),
+        "curves": _svg_figures(curves),
+        "pictures": [{"title": p.title, "src": data_uri(p.png, "image/png")} for p in pictures],
+        "convergence": _svg_figures(convergence),
+        "convergence_rows": _convergence_rows(rows),
+        "health": flatten(health) if isinstance(health, Mapping) else [("health", str(health))],
+        "run_facts": run_facts,
+        "versions": flatten(summary.get("versions") or {}),
+        "generated_by": _version(),
+        "generated_at": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+    }
+
+
+def _version() -> str:
+    """The installed pelton's version."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("pelton")
+    except PackageNotFoundError:
+        return "(not installed)"
+
+
+def _convergence_rows(rows) -> dict:
+    """Header and text cells of the convergence table."""
+    columns = list(dict.fromkeys(k for row in rows for k in row))
+    return {"columns": columns, "rows": [[format_number(row.get(c)) if is_scalar(row.get(c)) else "-" for c in columns]
+                                         for row in rows]}
+
+
+def render_html(context: Mapping) -> str:
+    """The report page from :func:`report_context`'s variables (template ``report.html.j2``)."""
+    import jinja2
+
+    env = jinja2.Environment(loader=jinja2.PackageLoader("reports", "templates"),
+                             autoescape=jinja2.select_autoescape(["html", "j2"]),
+                             undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True)
+    return env.get_template("report.html.j2").render(**context)
+
+
+def run_context(run_dir: str | os.PathLike, render: bool = True) -> dict:
+    """The template's variables for a run directory (see the module's description).
+
+    Parameters
+    ----------
+    run_dir : str or path-like
+        The run directory.
+    render : bool
+        Render the flow pictures of the last snapshot (pyvista, off-screen).
+
+    Raises
+    ------
+    ReportInputError
+        When the run directory, its summary, its time series or its snapshots cannot be read.
+    """
+    run_dir = Path(run_dir)
+    summary = read_summary(run_dir)
+    case_path = run_dir / "case.toml"
+    case_toml = case_path.read_text() if case_path.is_file() else None
+    table_path = run_dir / "timeseries.csv"
+    table = read_timeseries(table_path) if table_path.is_file() else None
+    pvd = run_dir / "snapshots" / "particles.pvd"
+    pictures = []
+    if render and pvd.is_file():
+        from reports.render import flow_pictures
+        from reports.vtk import read_pvd
+
+        try:
+            if read_pvd(pvd):
+                pictures = flow_pictures(pvd)
+        except ValueError as err:
+            raise ReportInputError(f"cannot render the snapshots: {err}") from None
+    return report_context(summary, case_toml, table, pictures)
+
+
+def write_report(run_dir: str | os.PathLike) -> Path:
+    """Write ``report.html`` into a run directory.
+
+    Parameters
+    ----------
+    run_dir : str or path-like
+        A run directory with at least ``summary.json``.
+
+    Returns
+    -------
+    pathlib.Path
+        ``run_dir/report.html``.
+
+    Raises
+    ------
+    ReportInputError
+        When the run directory cannot be reported (the message names the file or entry).
+    """
+    run_dir = Path(run_dir)
+    html = render_html(run_context(run_dir))
+    return _write_text(run_dir / REPORT_NAME, html)
+
+
+def write_summary_report(summary: Mapping, path: str | os.PathLike, table: Mapping | None = None) -> Path:
+    """Write a report page for a summary-like mapping that has no run directory (a design).
+
+    Parameters
+    ----------
+    summary : mapping
+        As for :func:`report_context`.
+    path : str or path-like
+        The HTML file; its folder is created.
+    table : mapping of str to array, optional
+        Time-series columns with ``t_s`` [s].
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+    """
+    return _write_text(Path(path), render_html(report_context(summary, table=table)))
+
+
+def _write_text(path: Path, text: str) -> Path:
+    """Write a file whole through a temporary name and a rename."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    part = path.with_name(f".{path.name}.part")
+    part.write_text(text, encoding="utf-8")
+    os.replace(part, path)
+    return path
+

@@ -1,0 +1,84 @@
+"""The bucket cases at coarse 2D resolutions: the momentum balances that must hold whatever dp."""
+
+import math
+
+import numpy as np
+import pytest
+
+from pelton_app.verify import bucket_rotating, bucket_scene, bucket_static
+from pelton_app.verify.result import VerifyInputError
+
+COARSE = 0.037 / 8  # d_j / dp = 8: a few hundred fluid particles
+
+
+@pytest.fixture(scope="module")
+def static_2d():
+    return bucket_static.run(dp=COARSE, dim=2, t_end=0.02)
+
+
+def test_static_bucket_force_is_the_momentum_it_turns(static_2d):
+    """F = M (1 - cos beta), M = rho integral V^2 dA, with beta the measured outflow: the momentum
+    balance of the water crossing the bucket. 12 %: the window (10-20 ms) still holds the film's
+    slow filling of the cup (its momentum change is not in the balance), and at d_j/dp = 8 the
+    exit gate sees two or three particle rows."""
+    x = static_2d.extras
+    assert x["force_ratio"] == pytest.approx(1.0, abs=0.12)
+    assert x["penetration_worst"] <= bucket_static.PENETRATION_ALLOWANCE
+
+
+def test_static_bucket_outflow_angle_lies_between_the_cup_bottom_and_the_lip(static_2d):
+    """The 2D section's film is as thick as the jet (1.4 d_j by the free-vortex estimate, thicker
+    than the cup is deep), so the flow leaves before it has followed the wall to the lip's 142 deg;
+    it has at least been turned past the bottom of the cup (90 deg, 85 with the gate's spread)."""
+    beta = static_2d.extras["outflow_angle_deg"]
+    assert 85.0 <= beta <= 142.0
+    assert static_2d.extras["outflow_spread_deg"] < 20.0
+
+
+def test_static_bucket_reports_the_contract_and_the_comparison(static_2d):
+    d = static_2d.to_dict()
+    for key in ("case", "metric", "error", "reference", "wall_s", "particles", "steps", "device", "outflow_angle_deg", "force_ratio"):
+        assert key in d
+    assert len(d["cp_taps"]) == 6 and all(v is not None for v in d["cp_taps"])
+    assert 0.0 < d["error"] < 1.0
+    assert {c["name"] for c in d["curves"]} == {"cp_theta", "film", "outflow"}
+
+
+def test_rotating_bucket_torques_agree_and_efficiency_is_bounded():
+    """The body torque and the particles' angular-momentum balance measure the same exchange
+    (10 %: the balance is sampled over 0.5 ms write intervals, a fraction of the filling of the
+    coarse cup); the efficiency lies between 0 and Euler's bound for a full turn-back, 4 phi (1 - phi)."""
+    r = bucket_rotating.run(dp=COARSE, dim=2, phi=0.47, t_end=0.02)
+    x = r.extras
+    assert abs(x["torque_balance_difference"]) < 0.10
+    assert 0.0 < x["efficiency"] < 4.0 * 0.47 * 0.53
+    assert x["torque_nm"] > 0.0 and x["power_w"] == pytest.approx(x["torque_nm"] * x["omega_rad_s"])
+
+
+def test_section_walls_lie_beneath_the_wetted_curve_and_the_jet_carries_its_profile():
+    from geometry.bucket import double_cup
+    from sph import Profile
+
+    b = double_cup(0.037)
+    dp = 0.037 / 10
+    ps = bucket_scene.section_walls(b, dp, 4)
+    surface = bucket_scene.surface_layer(ps.positions, b.profile(), dp)
+    assert surface.sum() > 0.5 * b.centreline().arc_length[-1] / dp
+    profile = Profile.klemetsen()
+    inlet, column, velocity, volume = bucket_scene.jet(3, dp, 0.037, profile, 0.1, 0.05)
+    radius = np.hypot(column[:, 0], column[:, 2])
+    assert np.allclose(-velocity[:, 1], profile(radius)) and np.all(velocity[:, [0, 2]] == 0.0)
+    assert len(column) == round(0.05 / dp) * np.count_nonzero(np.abs(column[:, 1] - column[:, 1].max()) < 1e-12)
+
+
+@pytest.mark.parametrize("kwargs, key", [
+    ({"phi": 1.2}, "phi"), ({"preset": "turgo"}, "preset"), ({"bucket": {"exit_angel": 170.0}}, "exit_angel"),
+    ({"dp": 0.02}, "too coarse"), ({"sector": 0}, "sector"), ({"bucket": {"exit_angle": -5.0}}, "bucket"),
+])
+def test_rotating_case_refuses_impossible_inputs(kwargs, key):
+    with pytest.raises(VerifyInputError, match=key):
+        bucket_rotating.prepare(dim=2, **kwargs)
+
+
+def test_euler_efficiency_peaks_at_half_the_jet_speed():
+    assert bucket_rotating.euler_efficiency(0.5, 165.0) == pytest.approx(0.5 * (1 - math.cos(math.radians(165.0))))

@@ -1,0 +1,232 @@
+"""``pelton simulate``: the run directory of the default case at a tiny size, refusals, a health
+stop, and interrupted runs (Ctrl-C, SIGKILL at a seeded random moment) that resume to the same
+final state bit for bit as an uninterrupted run on the CPU."""
+
+import json
+import os
+import random
+import shutil
+import signal
+import subprocess
+import sys
+import time
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from pelton_app import cases
+from pelton_app import run as runs
+from pelton_app.cli import app
+from pelton_app.verify import jet_plate
+from pelton_app.verify.case import write_instants
+
+REPO = Path(__file__).resolve().parents[2]
+TINY = ["hydrostatic", "--set", "resolution.dp=0.05", "--set", "run.t_end=0.5", "--set", "run.output_every=0.01",
+        "--set", "run.checkpoint_every=1", "--set", "run.snapshot_every=5"]
+"""The 2D tank at H/dp = 8 for 0.5 s, 50 write instants each with a checkpoint (about 850 steps,
+2.5 s of stepping on the CPU)."""
+
+
+def invoke(*args):
+    return CliRunner().invoke(app, ["simulate", *args])
+
+
+def spawn(*args, cwd):
+    """``pelton simulate ARGS`` in a new process (the package from this checkout)."""
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    return subprocess.Popen([sys.executable, "-m", "pelton_app.cli", "simulate", *args], cwd=cwd, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def final_state(directory):
+    """What must match bit for bit: the solver's arrays, the result (less its wall time), the
+    snapshot times, the last snapshot's arrays and the time series (less wall time)."""
+    import pyvista as pv
+
+    from reports.vtk import read_pvd
+
+    with np.load(directory / "checkpoint" / "solver.npz") as data:
+        solver = {k: data[k] for k in data.files}
+    summary = json.loads((directory / "summary.json").read_text())
+    result = dict(summary["result"])
+    result.pop("wall_s")
+    snapshots = read_pvd(directory / "snapshots" / "particles.pvd")
+    last = pv.read(snapshots[-1][1])
+    arrays = {name: np.asarray(last.point_data[name]) for name in last.point_data}
+    rows = (directory / "timeseries.csv").read_text().splitlines()
+    header = rows[0].split(",")
+    keep = [i for i, name in enumerate(header) if name != "wall_s"]
+    table = [[r.split(",")[i] for i in keep] for r in rows]
+    return solver, result, [t for t, _ in snapshots], arrays, table, summary
+
+
+def assert_same(a, b):
+    solver_a, result_a, times_a, arrays_a, table_a, _ = a
+    solver_b, result_b, times_b, arrays_b, table_b, _ = b
+    assert set(solver_a) == set(solver_b)
+    for name in solver_a:
+        assert np.array_equal(solver_a[name], solver_b[name]), name
+    assert result_a == result_b and times_a == times_b and table_a == table_b
+    for name in arrays_a:
+        assert np.array_equal(arrays_a[name], arrays_b[name]), name
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """The tiny run uninterrupted, in this process."""
+    directory = tmp_path_factory.mktemp("runs") / "reference"
+    result = invoke(*TINY, "--out", str(directory), "--no-report")
+    assert result.exit_code == 0, result.output
+    return directory, final_state(directory)
+
+
+def test_default_case_at_a_tiny_size_writes_the_run_directory(tmp_path):
+    out = tmp_path / "quick"
+    result = invoke("--set", "resolution.dp=0.05", "--set", "run.t_end=20.5", "--set", "run.output_every=0.5", "--set", "run.snapshot_every=10", "--out", str(out))
+    assert result.exit_code == 0, result.output
+    assert "jet-plate-quick" in result.stdout and f"run directory: {out}" in result.stdout
+    summary = json.loads((out / "summary.json").read_text())
+    assert set(summary) >= {"case", "name", "description", "result", "settings", "wall_s", "device", "particles", "steps",
+                            "started_at", "finished_at", "status", "cause", "versions", "health"}
+    assert (summary["case"], summary["name"], summary["status"], summary["device"]) == ("jet-plate", cases.DEFAULT_CASE, "finished", "cpu")
+    assert set(summary["versions"]) == {"pelton", "warp", "numpy", "python"}
+    assert summary["result"]["case"] == "jet-plate" and summary["result"]["d_over_dp"] == 4 and summary["steps"] == summary["result"]["steps"]
+    assert [c["name"] for c in summary["result"]["curves"]] == ["wall_pressure_profile"]
+    # the resolved case: every default filled in, and it is the summary's settings
+    resolved = tomllib.loads((out / "case.toml").read_text())
+    assert resolved["resolution"] == {"dp": 0.05, "dim": 2} and resolved["run"]["t_end"] == 20.5 and resolved["physics"]["alpha"] == jet_plate.ALPHA
+    assert resolved == summary["settings"]
+    # the time series: t_s first, the case's columns, then the run's
+    instants = len(write_instants(20.5, 0.5))
+    rows = (out / "timeseries.csv").read_text().splitlines()
+    assert rows[0].split(",") == list(jet_plate.COLUMNS) + list(runs.RUN_COLUMNS)
+    assert len(rows) == 1 + instants and float(rows[-1].split(",")[0]) == pytest.approx(20.5 * jet_plate.GAP / jet_plate.SPEED)
+    # snapshots: the start, every 50th write instant and the last; ParaView's series reads back
+    import pyvista as pv
+
+    from reports.vtk import read_pvd
+
+    snapshots = read_pvd(out / "snapshots" / "particles.pvd")
+    assert len(snapshots) == 1 + instants // 10 + (instants % 10 > 0) and snapshots[0][0] == 0.0
+    last = pv.read(snapshots[-1][1])
+    assert last.points.dtype == np.float32 and last.n_points == summary["result"]["particles"]
+    assert {"pressure", "velocity", "kind"} <= set(last.point_data)
+    assert (out / "checkpoint" / "solver.npz").is_file() and (out / "checkpoint" / "series.npz").is_file()
+    try:
+        import reports.html  # noqa: F401
+    except ImportError:
+        assert "warning: report.html not written" in result.stderr
+    else:
+        assert (out / "report.html").is_file()
+    assert not list(out.rglob("*.part*")), "temporary files left behind"
+
+
+def test_existing_run_is_not_overwritten(reference, tmp_path):
+    directory, _ = reference
+    before = {p: p.read_bytes() for p in directory.rglob("*") if p.is_file()}
+    result = invoke(*TINY, "--out", str(directory))
+    assert result.exit_code == 2 and result.stdout == ""
+    assert result.stderr.strip() == f"error: {directory} already holds a run (summary.json): use --resume to continue it, --force to start over, or another --out"
+    assert {p: p.read_bytes() for p in directory.rglob("*") if p.is_file()} == before
+    # --force starts over: the old run's files go, the new run's come
+    copy = tmp_path / "copy"
+    shutil.copytree(directory, copy)
+    (copy / "report.pdf").write_text("old")
+    result = invoke("hydrostatic", "--set", "resolution.dp=0.1", "--set", "run.t_end=0.05", "--out", str(copy), "--force", "--no-report", "--set", "outputs.snapshots=false")
+    assert result.exit_code == 0, result.output
+    assert not (copy / "report.pdf").exists() and not (copy / "snapshots").exists()
+    assert json.loads((copy / "summary.json").read_text())["settings"]["resolution"]["dp"] == 0.1
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--resume"], "--resume needs --out DIR"),
+        (["--resume", "--out", "nowhere"], "nowhere holds no run to resume (no case.toml)"),
+        (["hydrostatic", "--resume", "--out", "{ref}"], "drop the CASE argument and --set"),
+        (["--resume", "--out", "{ref}"], "holds a finished run: nothing to resume"),
+        (["no-such-case"], "no case file 'no-such-case' and no shipped case of that name"),
+        (["hydrostatic", "--set", "resolution.dp=0.03"], "resolution.dp: dp = 0.03 m does not divide the water depth"),
+    ],
+)
+def test_refusals_are_one_line(reference, args, message, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    result = invoke(*[a.replace("{ref}", str(reference[0])) for a in args])
+    assert result.exit_code == 2 and result.stdout == ""
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ") and message in lines[0]
+    assert not (tmp_path / "runs").exists()
+
+
+def test_a_health_stop_is_recorded_as_failed(tmp_path):
+    out = tmp_path / "unstable"
+    result = invoke("hydrostatic", "--set", "resolution.dp=0.1", "--set", "physics.dt_min=0.01", "--out", str(out), "--no-report")
+    assert result.exit_code == 1
+    assert result.stderr.strip().splitlines() == [result.stderr.strip()] and "time step collapsed below its guard dt_min" in result.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "failed" and summary["result"] == {} and summary["cause"].startswith("run stopped: time step collapsed")
+    assert summary["health"]["step"] == 1 and summary["health"]["cause"] == "time step collapsed below its guard dt_min"
+
+
+def wait_for_checkpoint(process, directory, timeout=120.0):
+    """Block until the run has written its first checkpoint."""
+    start = time.monotonic()
+    while not (directory / "checkpoint" / "solver.npz").is_file():
+        assert process.poll() is None, process.communicate()
+        assert time.monotonic() - start < timeout
+        time.sleep(0.05)
+
+
+def test_ctrl_c_stops_cleanly_and_resume_repeats_the_run(reference, tmp_path):
+    out = tmp_path / "interrupted"
+    process = spawn(*TINY, "--out", str(out), "--no-report", cwd=tmp_path)
+    wait_for_checkpoint(process, out)
+    process.send_signal(signal.SIGINT)
+    stdout, stderr = process.communicate(timeout=120)
+    assert process.returncode == 130, stderr
+    assert "stopping at the next write instant" in stderr and "continue with pelton simulate --resume" in stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "interrupted" and summary["result"] == {}
+    rows = (out / "timeseries.csv").read_text().splitlines()
+    with np.load(out / "checkpoint" / "solver.npz") as data:
+        assert float(rows[-1].split(",")[0]) == float(data["t"][0]) < 0.5  # the checkpoint is at the last row written
+    result = invoke("--resume", "--out", str(out), "--no-report")
+    assert result.exit_code == 0, result.output
+    resumed = final_state(out)
+    assert_same(resumed, reference[1])
+    assert resumed[5]["started_at"] == summary["started_at"] and resumed[5]["wall_s"] >= summary["wall_s"]
+
+
+def test_sigkill_at_a_random_moment_then_resume_is_bitwise_the_same(reference, tmp_path):
+    # a seeded moment: a random write instant of the 50, then a random fraction of a write
+    # interval, so the kill lands in a step, a snapshot or a checkpoint being written
+    rng = random.Random(20261212)
+    instant, delay = rng.randint(2, 40), rng.uniform(0.0, 0.03)
+    out = tmp_path / "killed"
+    process = spawn(*TINY, "--out", str(out), "--no-report", cwd=tmp_path)
+    wait_for_checkpoint(process, out)
+    series = out / "timeseries.csv"
+    while len(series.read_text().splitlines()) <= instant:
+        assert process.poll() is None, process.communicate()
+        time.sleep(0.002)
+    time.sleep(delay)
+    assert process.poll() is None, "the run ended before the kill"
+    process.send_signal(signal.SIGKILL)
+    process.communicate(timeout=60)
+    # whatever was written is whole: every file under its final name reads back
+    from reports.vtk import read_pvd
+
+    for path in out.rglob("*.npz"):
+        if ".tmp" not in path.name:
+            np.load(path).files
+    for _, snapshot in read_pvd(out / "snapshots" / "particles.pvd"):
+        assert snapshot.is_file()
+    cases.load(str(out / "case.toml"))
+    assert not (out / "summary.json").exists()
+    resumed = spawn("--resume", "--out", str(out), "--no-report", cwd=tmp_path)
+    stdout, stderr = resumed.communicate(timeout=120)
+    assert resumed.returncode == 0, stderr
+    assert_same(final_state(out), reference[1])

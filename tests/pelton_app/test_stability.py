@@ -1,0 +1,193 @@
+"""The stability classification (`pelton_app.stability`) on synthetic records of each class, and
+`pelton stability` on a two-run jet-plate sweep (one run stopped by the engine, one finished)."""
+
+import csv
+import math
+
+import pytest
+import typer
+from typer.testing import CliRunner
+
+from pelton_app import stability
+from pelton_app.commands.stability import stability as stability_command
+from pelton_app.commands.study import sweep_path
+from pelton_app.study import load_sweep
+from pelton_app.verify import jet_plate
+
+DP = 0.02
+T_END = 24.0
+"""The synthetic jet-plate runs: d/dp = 10, to tU/L = 24."""
+
+
+def jet_record(**result):
+    """A finished jet-plate record whose numbers pass every check; ``result`` overrides them.
+
+    The fluid count is what the inlet delivers: the pre-filled column (10 sites x 30 layers) plus
+    10 sites per dp of jet travel, U0 t / dp = 40 m/s x 0.024 s / 0.02 m = 48 layers.
+    """
+    ph = stability.tait_water_hammer(10.0)
+    base = {"case": "jet-plate", "error": 0.05, "metric": "stagnation pressure", "dim": 2, "dp": DP, "c0_over_U0": 10.0,
+            "force_ratio": 1.02, "penetrating": 0, "fluid_particles": 300 + 480 - 200, "removed": 200,
+            "stagnation": {"tU_L": [0.1, 1.1, 20.0], "p_rhoU2": [None, 0.9 * ph, 0.5], "p_wall_rhoU2": [0.0, -0.5 * ph, 0.5]}}
+    base.update(result)
+    return {"key": "k", "case": "jet-plate", "settings": {"dp": DP, "t_end": T_END}, "status": "ok", "result": base}
+
+
+def stopped_record(code, particle=17, position=(0.1, -0.002, 0.0), details="3 particle(s) affected"):
+    """A record stopped by the engine's health check ``code``, stored as execute_run stores it."""
+    from sph.health import CAUSES, HealthError
+
+    error = HealthError(CAUSES[code], 0.0031, 412, particle, position, details)
+    return {"key": "k", "case": "jet-plate", "settings": {}, "status": "failed", "cause": f"{type(error).__name__}: {error}"}
+
+
+def test_tait_water_hammer_tends_to_joukowsky_and_solves_the_shock():
+    for k in (2.0, 5.0, 40.0):
+        p = stability.tait_water_hammer(k)
+        r = p / (p - 1.0)  # rho/rho0 behind the shock, from p = rho0 U^2 r / (r - 1)
+        assert math.isclose(k**2 / 7.0 * (r**7 - 1.0), p, rel_tol=1e-9)
+    assert 1.0 < stability.tait_water_hammer(40.0) / 40.0 < 1.06
+
+
+def test_a_sound_jet_run_is_within_tolerance():
+    verdict = stability.classify(jet_record())
+    assert verdict.status == stability.WITHIN, verdict.reason
+    assert [c.name for c in verdict.checks] == ["error", "force", "mass", "pressure", "penetration"]
+    assert all(c.passed for c in verdict.checks)
+    mass = next(c for c in verdict.checks if c.name == "mass")
+    assert mass.value == pytest.approx(0.0, abs=1e-12)
+
+
+@pytest.mark.parametrize(
+    "change, failed",
+    [
+        ({"error": 0.2}, "error"),
+        ({"error": float("nan")}, "error"),
+        ({"force_ratio": 0.85}, "force"),
+        ({"fluid_particles": 300 + 480 - 200 - 20}, "mass"),  # two layers of fluid vanished
+        ({"removed": 200 + 20}, "mass"),  # more left than came in
+        ({"stagnation": {"tU_L": [1.1], "p_rhoU2": [2.1 * stability.tait_water_hammer(10.0)], "p_wall_rhoU2": [0.5]}}, "pressure"),
+        ({"stagnation": {"tU_L": [1.1], "p_rhoU2": [0.5], "p_wall_rhoU2": [-2.1 * stability.tait_water_hammer(10.0)]}}, "pressure"),
+        ({"stagnation": {"tU_L": [1.1], "p_rhoU2": [None], "p_wall_rhoU2": [None]}}, "pressure"),
+        ({"penetrating": 3}, "penetration"),
+    ],
+)
+def test_each_check_alone_makes_a_finished_run_a_silent_failure(change, failed):
+    verdict = stability.classify(jet_record(**change))
+    assert verdict.status == stability.SILENT
+    assert [c.name for c in verdict.checks if not c.passed] == [failed]
+    assert verdict.reason.startswith(f"{failed} = ")
+
+
+def test_water_found_inside_walls_under_an_allowance_is_a_silent_failure():
+    assert stability.classify(jet_record(penetration_worst=0)).status == stability.WITHIN
+    verdict = stability.classify(jet_record(penetration_worst=2))
+    assert (verdict.status, verdict.reason) == (stability.SILENT, "inside walls = 2 (= 0)")
+
+
+def test_one_layer_of_inlet_timing_is_not_a_mass_error():
+    assert stability.classify(jet_record(fluid_particles=300 + 480 - 200 - 10)).status == stability.WITHIN
+
+
+@pytest.mark.parametrize("code, name", [(1, "nan"), (2, "dt-collapse"), (3, "density"), (4, "left-domain"), (5, "penetration"), (6, "capacity")])
+def test_every_health_stop_is_named_with_time_and_place(code, name):
+    verdict = stability.classify(stopped_record(code))
+    assert verdict.status == stability.STOPPED
+    stop = verdict.stop
+    assert (stop.code, stop.time_s, stop.step, stop.particle, stop.position) == (name, 0.0031, 412, 17, (0.1, -0.002, 0.0))
+    assert stop.details == "3 particle(s) affected"
+    assert verdict.reason == f"{name} at t = 0.0031 s (step 412) at x = (0.1, -0.002, 0) m: 3 particle(s) affected"
+
+
+def test_a_stop_without_a_particle_keeps_its_details():
+    verdict = stability.classify(stopped_record(2, None, None, "stable dt = 1.000e-10 s < dt_min = 1.000e-09 s"))
+    assert (verdict.status, verdict.stop.position, verdict.stop.particle) == (stability.STOPPED, None, None)
+    assert verdict.reason == "dt-collapse at t = 0.0031 s (step 412): stable dt = 1.000e-10 s < dt_min = 1.000e-09 s"
+
+
+def test_a_failure_that_is_not_a_health_stop_is_an_error():
+    record = {"key": "k", "case": "jet-plate", "settings": {}, "status": "failed", "cause": "VerifyInputError: dp = 0.3 m must divide the jet diameter"}
+    verdict = stability.classify(record)
+    assert (verdict.status, verdict.reason) == (stability.ERROR, "VerifyInputError: dp = 0.3 m must divide the jet diameter")
+
+
+def test_hydrostatic_and_dam_break_records_are_classified_by_their_case():
+    still = {"key": "k", "case": "hydrostatic", "settings": {}, "status": "ok",
+             "result": {"error": 0.01, "max_speed_m_s": 0.02, "removed": 0, "penetrating": 0}}
+    assert stability.classify(still).status == stability.WITHIN
+    still["result"]["max_speed_m_s"] = 0.5
+    assert stability.classify(still).reason.startswith("at rest = 0.5")
+    surge = {"key": "k", "case": "dam-break", "settings": {}, "status": "ok", "result": {"error": 0.12, "removed": 2}}
+    assert stability.classify(surge).reason == "mass = 2 (= 0)"
+
+
+def test_a_case_without_tolerances_is_refused(monkeypatch):
+    monkeypatch.delitem(stability.TOLERANCES, "dam-break")
+    with pytest.raises(stability.StabilityInputError, match="case 'dam-break' has no stability tolerance"):
+        stability.classify({"key": "k", "case": "dam-break", "settings": {}, "status": "ok", "result": {"error": 0.1}})
+
+
+def test_the_shipped_matrix_covers_the_issue_axes():
+    sweep = load_sweep(sweep_path("stability.toml"))
+    assert sweep.case == "jet-plate" and sweep.fixed["dim"] == 2
+    values = lambda name: sorted({r.settings.get(name) for r in sweep.runs} - {None})
+    assert values("c0_factor") == [2.0, 5.0, 10.0, 20.0, 40.0]
+    assert values("jet_speed") == [20.0, 80.0, 150.0]
+    assert values("alpha") == [0.0, 0.02, 0.1]
+    assert values("walls") == ["adami", "dbc"]
+    assert min(jet_plate.DIAMETER / dp for dp in values("dp")) == pytest.approx(10.0)
+    assert max(jet_plate.DIAMETER / dp for dp in values("dp")) == pytest.approx(80.0)
+    assert len(values("physics.dt_fixed")) == 4
+    assert len(sweep.runs) == 33
+
+
+@pytest.fixture(scope="module")
+def app():
+    """The stability command in a command group, registered as pelton_app.cli registers it."""
+    group = typer.Typer(add_completion=False, pretty_exceptions_enable=False)
+    group.command("stability")(stability_command)
+
+    @group.callback()
+    def root():
+        """Command group under test."""
+
+    return group
+
+
+@pytest.mark.timeout(300)
+def test_command_runs_classifies_and_resumes_a_two_run_sweep(tmp_path, app):
+    path = tmp_path / "tiny.toml"
+    path.write_text('[study]\nname = "tiny"\ncase = "jet-plate"\ndp = 0.05\nt_end = 20.1\n\n[sweep]\nc0_factor = [2.0, 10.0]\n')
+    out = tmp_path / "out"
+    result = CliRunner().invoke(app, ["stability", str(path), "--out", str(out), "--workers", "1"])
+    assert result.exit_code == 0, result.output
+    lines = result.stdout.splitlines()
+    with (out / stability.CSV_FILE).open() as fh:
+        rows = {float(row["c0_factor"]): row for row in csv.DictReader(fh)}
+    # c0 = 2 U0: the impact compresses the water by a third (Tait shock: rho/rho0 = 1.34), beyond the band
+    assert rows[2.0]["class"] == stability.STOPPED and rows[2.0]["stop_code"] == "density"
+    assert float(rows[2.0]["stop_time_s"]) < 0.003 and len(rows[2.0]["stop_position_m"].split()) == 3
+    # d/dp = 4: the probe one spacing above the plate is never complete, so the run has no answer
+    assert rows[10.0]["class"] == stability.SILENT and rows[10.0]["reason"].startswith("error = n/a")
+    tally = "1 stopped, 1 silent failure"
+    assert lines[-2] == f"stability tiny: 2 of 2 runs classified: 0 within tolerance, {tally}, 0 error"
+    markdown = (out / stability.MD_FILE).read_text()
+    assert "| stopped | 1 |" in markdown and "| c0_factor=2.0 | stopped |" in markdown
+    assert (out / stability.PNG_FILE).stat().st_size > 10_000
+    assert len((out / "runs.jsonl").read_text().splitlines()) == 2
+
+    again = CliRunner().invoke(app, ["stability", str(path), "--out", str(out)])
+    assert again.exit_code == 0
+    assert "2 runs (0 to run)" in again.stdout.splitlines()[0]
+    assert again.stdout.splitlines()[-2] == lines[-2]
+    assert len((out / "runs.jsonl").read_text().splitlines()) == 2  # nothing run again
+
+
+def test_command_refuses_a_case_without_tolerances_in_one_line(tmp_path, app, monkeypatch):
+    monkeypatch.delitem(stability.TOLERANCES, "hydrostatic")
+    path = tmp_path / "h.toml"
+    path.write_text('[study]\nname = "h"\ncase = "hydrostatic"\n[sweep]\ndp = [0.05]\n')
+    result = CliRunner().invoke(app, ["stability", str(path), "--out", str(tmp_path / "out")])
+    assert result.exit_code == 2
+    assert result.stderr == "error: case 'hydrostatic' has no stability tolerance: known cases are jet-plate, dam-break\n"
+    assert not (tmp_path / "out").exists()
