@@ -36,9 +36,10 @@ so they need no re-run. Per case (:data:`TOLERANCES`):
       pressure, so nothing in the flow can compress the water further, nor stretch it further
       on the rebound from the free surface (which inverts the wave). The discrete impact of a
       lattice front overshoots p_h (the artificial viscosity alpha = 0.1 is far below the
-      alpha ~ 1 that captures a shock without ringing): measured 0.88 p_h at d/dp = 10 and
-      1.41 p_h at d/dp = 20 (c0/U0 = 10), 1.54 p_h at c0/U0 = 5; the check flags a pressure
-      beyond twice the physical bound (the "p >> rho c0 U" of a non-physical run);
+      alpha ~ 1 that captures a shock without ringing): with Adami walls 0.88, 1.41, 1.49 and
+      1.39 p_h at d/dp = 10, 20, 40, 80 (c0/U0 = 10), at most 1.55 p_h over the 2D stability
+      matrix; the check flags a pressure beyond twice the physical bound (the "p >> rho c0 U"
+      of a non-physical run; DBC wall particles reach 2.0-2.5 p_h);
     * ``penetration``: no fluid particle below the plate surface at tU/L = 2 (the thesis's
       count; the engine's health check stops a run only for fluid a spacing deep in a wall).
 

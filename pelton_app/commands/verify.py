@@ -24,6 +24,7 @@ DimOption = Annotated[str | None, typer.Option("--dim", metavar="D", help="Space
 JsonOption = Annotated[bool, typer.Option("--json", help="Print one JSON object instead of a table.")]
 ListOption = Annotated[bool, typer.Option("--list", help="Name the verification cases and exit.")]
 ConvergenceOption = Annotated[bool, typer.Option("--convergence", help="Run the case over its series of dp and report the observed order.")]
+PlotsOption = Annotated[str | None, typer.Option("--plots", metavar="DIR", help="Write the case's comparison plots (its result's curves) as PNG files into DIR.")]
 
 
 def _number(option, text, kind):
@@ -77,7 +78,7 @@ def _report(result):
         f"{'reference':<16} {result.reference}",
         f"{'run':<16} {result.particles} particles, {result.steps} steps, {result.wall_s:.1f} s on {result.device}",
     ]
-    lines += [f"{key:<16} {_format_extra(value)}" for key, value in extras.items()]
+    lines += [f"{key:<16} {_format_extra(value)}" for key, value in extras.items() if key != "curves"]
     return "\n".join(lines)
 
 
@@ -90,6 +91,7 @@ def verify(
     json_: JsonOption = False,
     list_: ListOption = False,
     convergence: ConvergenceOption = False,
+    plots: PlotsOption = None,
 ):
     """Verify the SPH engine on a case with a known answer and report the error.
 
@@ -122,10 +124,31 @@ def verify(
         else:
             result = module.run(dp=dp_value, device=device, walls=walls, dim=dim_value)
             typer.echo(result.to_json() if json_ else _report(result))
+            if plots is not None:
+                for path in write_plots(result, plots):
+                    typer.echo(f"plot: {path}", err=True)
     except VerifyInputError as exc:
         _fail(exc, 2)
     except HealthError as exc:
         _fail(exc, 1)
+
+
+def write_plots(result, directory):
+    """Each of the result's ``curves`` as ``DIR/CASE_NAME.png`` (:func:`reports.plots.curve_figure`); the paths."""
+    from pathlib import Path
+
+    from reports.plots import curve_figure, to_png
+
+    out = Path(directory)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for curve in result.extras.get("curves", []):
+        path = out / f"{result.case}_{curve['name']}.png"
+        tmp = path.with_suffix(".png.tmp")
+        tmp.write_bytes(to_png(curve_figure(curve)))
+        tmp.replace(path)
+        paths.append(path)
+    return paths
 
 
 def _fail(exc, code):

@@ -197,6 +197,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
                 "dp": dp,
                 "fluid_particles": int(scene.n_fluid),
                 "removed": solver.removed,
+                "penetration_worst": solver.penetration_worst,
                 "max_deviation": float(np.max(np.abs(deviation))),
                 "front": [{"T": float(t), "Z": float(zs), "Z_measured": float(zm)} for t, zs, zm in zip(T_ref, Z_sph, Z_ref)],
                 "curves": [front],

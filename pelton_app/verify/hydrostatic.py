@@ -185,6 +185,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, t_end=T_END, alph
                 "max_displacement_m": float(np.linalg.norm(x - start, axis=1).max()),
                 "penetrating": metrics.penetration_count(x, np.zeros(dim), fluid_hi),
                 "removed": solver.removed,
+                "penetration_worst": solver.penetration_worst,
                 "scatter": metrics.pressure_scatter(p, z, DEPTH, dp, tank.RHO0, tank.GRAVITY),
                 "curves": [profile],
             },

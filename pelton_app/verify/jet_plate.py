@@ -428,6 +428,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
                 "penetrating_fraction": None if count is None else count / max(fluid, 1),
                 "fluid_particles": int(np.count_nonzero(final.fluid)),
                 "removed": solver.removed,
+                "penetration_worst": solver.penetration_worst,
                 "stagnation": {
                     "tU_L": [float(v) for v in t],
                     "p_rhoU2": [_finite(v / 2.0) for v in ratio],
