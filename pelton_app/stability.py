@@ -1,12 +1,15 @@
 r"""The stability matrix: every run of a study either gives a sound answer or stops and says why.
 
-Each stored run of a study (a record of :mod:`pelton_app.study`) is put in one of four classes:
+Each stored run of a study (a record of :mod:`pelton_app.study`) is put in one of five classes:
 
 * **within tolerance** -- it finished, its case's reference is met (the case's own error is at
   most the tolerance of :data:`TOLERANCES`) and every check below passes;
 * **stopped** -- the engine stopped it with a named cause (:class:`sph.HealthError`: non-finite
   values, time-step collapse, density out of its band, a body or inlet particle leaving the
   domain, no free inlet slot, wall penetration), with the time, step and place (:class:`Stop`);
+* **flagged** -- it finished with a wrong answer, and said so itself: the case's result names
+  the cause in its ``warnings`` (e.g. jet-plate's near-wall pressure check, which DBC walls
+  fail: their repulsion gap keeps the water off the wall); a named cause, as a stop is;
 * **silent failure** -- it finished, but the answer is wrong or non-physical: a check failed
   (:class:`Check`): the case's own error above tolerance or not finite, mass not conserved,
   pressure outside physical bounds, particles inside walls, or a case-specific balance;
@@ -82,14 +85,15 @@ from pathlib import Path
 
 WITHIN = "within tolerance"
 STOPPED = "stopped"
+FLAGGED = "flagged"
 SILENT = "silent failure"
 ERROR = "error"
-CLASSES = (WITHIN, STOPPED, SILENT, ERROR)
+CLASSES = (WITHIN, STOPPED, FLAGGED, SILENT, ERROR)
 """The classes, in the order of the tables."""
 CSV_FILE = "stability.csv"
 MD_FILE = "stability.md"
 PNG_FILE = "stability.png"
-COLOURS = {WITHIN: "tab:green", STOPPED: "tab:orange", SILENT: "tab:red", ERROR: "tab:gray"}
+COLOURS = {WITHIN: "tab:green", STOPPED: "tab:orange", FLAGGED: "tab:purple", SILENT: "tab:red", ERROR: "tab:gray"}
 """Colour of each class in the picture."""
 PRESSURE_MARGIN = 2.0
 """Allowed overshoot of the water hammer p_h (see the module docstring) [-]."""
@@ -205,21 +209,27 @@ class CaseTolerance:
         Largest acceptable value of the case's own error [-] (see the module docstring).
     checks : callable
         ``checks(result, settings) -> list of Check``: the case's further checks.
+    warnings : callable, optional
+        ``warnings(result) -> list of str``: the case's own diagnosis of a result it cannot vouch
+        for, recomputed from the stored result for results written before the case reported
+        ``warnings`` itself.
     """
 
     error: float
     checks: object
+    warnings: object = None
 
 
 def stop_codes():
     """The engine's cause texts -> short codes (from :data:`sph.health.CAUSES`)."""
     from sph.health import CAUSES, CODE_DENSITY, CODE_PENETRATION
     from sph.inlets import CODE_CAPACITY
-    from sph.integrator import CODE_DT_COLLAPSE
+    from sph.integrator import CODE_DT_COLLAPSE, CODE_DT_FORCED
     from sph.neighbours import CODE_BODY_LEFT, CODE_NONFINITE
 
     names = {int(CODE_NONFINITE): "nan", int(CODE_DT_COLLAPSE): "dt-collapse", int(CODE_DENSITY): "density",
-             int(CODE_BODY_LEFT): "left-domain", int(CODE_CAPACITY): "capacity", int(CODE_PENETRATION): "penetration"}
+             int(CODE_BODY_LEFT): "left-domain", int(CODE_CAPACITY): "capacity", int(CODE_PENETRATION): "penetration",
+             int(CODE_DT_FORCED): "dt-forced"}
     return {text: names[code] for code, text in CAUSES.items()}
 
 
@@ -345,8 +355,18 @@ def dam_break_checks(result, settings):
     return [_count_zero("mass", result.get("removed"), "particles removed from the closed tank [-]")]
 
 
+def jet_plate_warnings(result):
+    """Jet-plate's near-wall pressure check on a stored result (:func:`pelton_app.verify.jet_plate.near_wall_warnings`)."""
+    from pelton_app.verify.jet_plate import near_wall_warnings
+
+    if "mean_ratio" not in result:
+        return []
+    probe, wall = _number(result.get("mean_ratio")), _number(result.get("wall_mean_ratio"))
+    return near_wall_warnings(math.nan if probe is None else probe, math.nan if wall is None else wall)
+
+
 TOLERANCES = {
-    "jet-plate": CaseTolerance(0.15, jet_plate_checks),
+    "jet-plate": CaseTolerance(0.15, jet_plate_checks, jet_plate_warnings),
     "hydrostatic": CaseTolerance(0.05, hydrostatic_checks),
     "dam-break": CaseTolerance(0.20, dam_break_checks),
 }
@@ -393,6 +413,11 @@ def classify(record):
     if "penetration_worst" in result:
         checks.append(_count_zero("inside walls", result["penetration_worst"], "most fluid particles inside walls at one health check, under a penetration allowance [-]"))
     failed = [c for c in checks if not c.passed]
+    warnings = result.get("warnings")
+    if warnings is None:
+        warnings = case.warnings(result) if case.warnings is not None else []
+    if failed and warnings:
+        return Verdict(FLAGGED, "; ".join(warnings), checks)
     if failed:
         return Verdict(SILENT, "; ".join(c.line() for c in failed), checks)
     return Verdict(WITHIN, f"error = {error:.4g} (<= {case.error:g}), {len(checks) - 1} checks passed", checks)

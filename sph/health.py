@@ -17,16 +17,17 @@ import warp as wp
 
 from sph.neighbours import CODE_BODY_LEFT, CODE_NONFINITE, FLUID
 from sph.inlets import CODE_CAPACITY
-from sph.integrator import CODE_DT_COLLAPSE
+from sph.integrator import CODE_DT_COLLAPSE, CODE_DT_FORCED, FORCED_CFL_LIMIT
 from sph.scheme import Scheme, neighbour_row, n_rows
 
 CODE_DENSITY = wp.constant(3)
 CODE_PENETRATION = wp.constant(5)
-N_CODES = 7
+N_CODES = 8
 
 CAUSES = {
     int(CODE_NONFINITE): "non-finite position, velocity or density (NaN/Inf)",
     int(CODE_DT_COLLAPSE): "time step collapsed below its guard dt_min",
+    int(CODE_DT_FORCED): "the forced time step dt_fixed exceeds the stability limit",
     int(CODE_DENSITY): "fluid density left its allowed band",
     int(CODE_BODY_LEFT): "a body's or inlet's particle left the domain box",
     int(CODE_CAPACITY): "no free particle slot left for the inlet (raise the inlet's duration or the capacity)",
@@ -173,7 +174,7 @@ def make_penetration_allowance_kernel(s: Scheme):
 
 def diagnose(counts: np.ndarray, first: np.ndarray, time: float, step: int, pid, pos, rho, dt_stable: float, dt_min: float, rho0: float):
     """Turn the health counters into a :class:`HealthError` (or None when all are zero)."""
-    for code in (int(CODE_NONFINITE), int(CODE_BODY_LEFT), int(CODE_CAPACITY), int(CODE_DENSITY), int(CODE_PENETRATION), int(CODE_DT_COLLAPSE)):
+    for code in (int(CODE_NONFINITE), int(CODE_BODY_LEFT), int(CODE_CAPACITY), int(CODE_DENSITY), int(CODE_PENETRATION), int(CODE_DT_COLLAPSE), int(CODE_DT_FORCED)):
         if counts[code] == 0:
             continue
         i = int(first[code]) if first[code] < len(pid) else None
@@ -182,6 +183,9 @@ def diagnose(counts: np.ndarray, first: np.ndarray, time: float, step: int, pid,
             details = f"{int(counts[code])} particle(s) outside the band, first has rho/rho0 = {rho[i] / rho0:.4f}"
         if code == int(CODE_DT_COLLAPSE):
             details = f"stable dt = {dt_stable:.3e} s < dt_min = {dt_min:.3e} s"
+            i = None
+        if code == int(CODE_DT_FORCED):
+            details = f"stable dt at the run's CFL = {dt_stable:.3e} s; a forced step may reach the Courant number {FORCED_CFL_LIMIT}"
             i = None
         return HealthError(CAUSES[code], time, step, None if i is None else int(pid[i]), None if i is None else pos[i], details)
     return None

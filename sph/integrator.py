@@ -34,6 +34,12 @@ REDUCE_CHUNK = 256
 
 #: health codes (index into the health arrays); 0 means healthy
 CODE_DT_COLLAPSE = wp.constant(2)
+CODE_DT_FORCED = wp.constant(7)
+FORCED_CFL_LIMIT = 0.5
+"""Largest Courant number a forced time step may reach before the run stops [-]: the
+symplectic scheme of the engine is stable to about 0.4 h / (c0 + viscous rate) (Monaghan 1992,
+the same acoustic bound with its viscous term); a ``dt_fixed`` beyond 0.5 of it runs into a
+blow-up that only the density band would catch, and with DBC walls not even that."""
 
 
 @wp.kernel
@@ -59,6 +65,7 @@ def make_time_step_kernel(s: Scheme):
     dt_fixed = s.dt_fixed
     dt_min = s.dt_min
     clamp = s.dt_clamp
+    forced_limit = FORCED_CFL_LIMIT / cfl
 
     @wp.kernel(module="unique", enable_backward=False)
     def time_step(
@@ -78,6 +85,8 @@ def make_time_step_kernel(s: Scheme):
         step = stable
         if wp.static(dt_fixed > 0.0):
             step = wp.float64(dt_fixed)
+            if step > wp.float64(forced_limit) * stable:
+                health_count[CODE_DT_FORCED] = health_count[CODE_DT_FORCED] + 1
         elif stable < wp.float64(dt_min):
             if wp.static(clamp):
                 step = wp.float64(dt_min)

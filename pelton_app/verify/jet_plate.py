@@ -136,6 +136,38 @@ REFERENCE = "Bernoulli, p_s = rho U0^2 / 2; set-up of Furnes (2013), NTNU MSc th
 SUMMARY = "jet on a flat plate (2D slot, 3D round jet): stagnation pressure, wall pressure, force, penetration"
 
 
+NEAR_WALL_TOLERANCE = 0.25
+"""Largest difference between the window-mean pressure of the plate's surface particles next to
+the axis and of the fluid probe a spacing above them, in p_s [-]. The pressure is continuous at
+a wall: with Adami walls the two agree within 1-3 % (README); DBC walls, whose particles repel
+the water across a gap of about h, read 4-25 p_s in the wall and 0.3 p_s (or nothing) in the
+gap, and their stagnation pressure is then not an answer."""
+
+
+def near_wall_warnings(probe_mean, wall_mean):
+    """Why the stagnation pressure of a finished run cannot be trusted, in words (empty if it can).
+
+    Parameters
+    ----------
+    probe_mean, wall_mean : float
+        Window means of p_s / (rho U0^2 / 2) from the probe a spacing above the plate and from
+        the plate's surface particles next to the axis (NaN where the probe read nothing) [-].
+
+    Examples
+    --------
+    >>> near_wall_warnings(1.01, 1.02)
+    []
+    >>> near_wall_warnings(0.27, 8.1)[0][:60]
+    'near-wall pressure not resolved: the wall reads 8.1 p_s, the'
+    """
+    if not np.isfinite(probe_mean):
+        return ["near-wall pressure not resolved: the probe a spacing above the plate read no water over the window (the water stands off the wall, as DBC's repulsion keeps it)"]
+    if np.isfinite(wall_mean) and abs(wall_mean - probe_mean) > NEAR_WALL_TOLERANCE:
+        return [f"near-wall pressure not resolved: the wall reads {wall_mean:.2g} p_s, the water a spacing above it {probe_mean:.2g} p_s "
+                f"(continuity allows {NEAR_WALL_TOLERANCE:g}; DBC's repulsion gap does this)"]
+    return []
+
+
 def reference_profile(r_over_d, dim):
     """Wall pressure P_w / P_s of a jet normal to an infinite plate (see the module docstring).
 
@@ -379,6 +411,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
         error, scatter, mean_ratio, median_ratio = _deviation(ratio[window])
         wall_error, wall_scatter, wall_mean, _ = _deviation(wall_ratio[window])
         thesis_error = _deviation(ratio[_between(t, THESIS_WINDOW)])[0]
+        warnings = near_wall_warnings(mean_ratio, wall_mean)
 
         edges = np.linspace(0.0, 1.2 if dim == 2 else 1.0, PROFILE_BINS + 1)
         centres = 0.5 * (edges[1:] + edges[:-1])
@@ -423,6 +456,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
                 "wall_error": wall_error,
                 "wall_scatter": wall_scatter,
                 "wall_mean_ratio": wall_mean,
+                "warnings": warnings,
                 "force_ratio": float(force / momentum),
                 "penetrating": count,
                 "penetrating_fraction": None if count is None else count / max(fluid, 1),

@@ -27,7 +27,7 @@ def jet_record(**result):
     """
     ph = stability.tait_water_hammer(10.0)
     base = {"case": "jet-plate", "error": 0.05, "metric": "stagnation pressure", "dim": 2, "dp": DP, "c0_over_U0": 10.0,
-            "force_ratio": 1.02, "penetrating": 0, "fluid_particles": 300 + 480 - 200, "removed": 200,
+            "force_ratio": 1.02, "mean_ratio": 1.0, "wall_mean_ratio": 1.01, "penetrating": 0, "fluid_particles": 300 + 480 - 200, "removed": 200,
             "stagnation": {"tU_L": [0.1, 1.1, 20.0], "p_rhoU2": [None, 0.9 * ph, 0.5], "p_wall_rhoU2": [0.0, -0.5 * ph, 0.5]}}
     base.update(result)
     return {"key": "k", "case": "jet-plate", "settings": {"dp": DP, "t_end": T_END}, "status": "ok", "result": base}
@@ -77,6 +77,14 @@ def test_each_check_alone_makes_a_finished_run_a_silent_failure(change, failed):
     assert verdict.status == stability.SILENT
     assert [c.name for c in verdict.checks if not c.passed] == [failed]
     assert verdict.reason.startswith(f"{failed} = ")
+
+
+def test_a_wrong_answer_the_case_diagnoses_itself_is_flagged_not_silent():
+    """DBC's numbers from the matrix: the probe in the repulsion gap reads 0.27 p_s, the wall 8.1."""
+    verdict = stability.classify(jet_record(error=0.73, mean_ratio=0.27, wall_mean_ratio=8.1))
+    assert verdict.status == stability.FLAGGED and verdict.reason.startswith("near-wall pressure not resolved")
+    empty = stability.classify(jet_record(error=None, mean_ratio=None, wall_mean_ratio=14.1))
+    assert empty.status == stability.FLAGGED and "read no water" in empty.reason
 
 
 def test_water_found_inside_walls_under_an_allowance_is_a_silent_failure():
@@ -167,9 +175,10 @@ def test_command_runs_classifies_and_resumes_a_two_run_sweep(tmp_path, app):
     # c0 = 2 U0: the impact compresses the water by a third (Tait shock: rho/rho0 = 1.34), beyond the band
     assert rows[2.0]["class"] == stability.STOPPED and rows[2.0]["stop_code"] == "density"
     assert float(rows[2.0]["stop_time_s"]) < 0.003 and len(rows[2.0]["stop_position_m"].split()) == 3
-    # d/dp = 4: the probe one spacing above the plate is never complete, so the run has no answer
-    assert rows[10.0]["class"] == stability.SILENT and rows[10.0]["reason"].startswith("error = n/a")
-    tally = "1 stopped, 1 silent failure"
+    # d/dp = 4: the probe one spacing above the plate is never complete, so the run has no
+    # answer, and it says so itself (jet_plate.near_wall_warnings)
+    assert rows[10.0]["class"] == stability.FLAGGED and rows[10.0]["reason"].startswith("near-wall pressure not resolved")
+    tally = "1 stopped, 1 flagged, 0 silent failure"
     assert lines[-2] == f"stability tiny: 2 of 2 runs classified: 0 within tolerance, {tally}, 0 error"
     markdown = (out / stability.MD_FILE).read_text()
     assert "| stopped | 1 |" in markdown and "| c0_factor=2.0 | stopped |" in markdown

@@ -22,10 +22,26 @@ def test_time_step_forced_too_large_stops_before_nan_escapes():
     solver = Solver(scene, Physics(c0=c0, dt_fixed=5e-3, viscosity=ArtificialViscosity(0.02), health_every=1))
     with pytest.raises(HealthError) as info:
         solver.run(1.0)
-    assert info.value.cause.startswith(("fluid density", "non-finite"))
+    assert info.value.cause.startswith(("fluid density", "non-finite", "the forced time step"))
     f = solver.fields()
     # positions written so far are those at the stop, still finite for the live particles
     assert np.isfinite(f.position[f.fluid]).all()
+
+
+def test_forced_time_step_beyond_the_stability_limit_stops_at_once():
+    """dt_fixed at twice the acoustic bound h / c0 stops on the first step with its own cause,
+    before any density goes wrong; one at 0.4 h / c0 runs."""
+    from sph.integrator import FORCED_CFL_LIMIT
+
+    scene, c0 = hydrostatic_scene(2, 0.02, depth=0.3, width=0.3)
+    h = 1.7 * 0.02
+    solver = Solver(scene, Physics(c0=c0, dt_fixed=2.0 * h / c0, viscosity=ArtificialViscosity(0.02)))
+    with pytest.raises(HealthError, match="forced time step") as info:
+        solver.run(0.05)
+    assert info.value.step <= 1 and str(FORCED_CFL_LIMIT) in str(info.value)
+    fine = Solver(scene, Physics(c0=c0, dt_fixed=0.4 * h / c0, viscosity=ArtificialViscosity(0.02)))
+    fine.run(0.01)
+    assert fine.steps > 0
 
 
 def test_dt_collapse_is_reported():
