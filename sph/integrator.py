@@ -35,11 +35,12 @@ REDUCE_CHUNK = 256
 #: health codes (index into the health arrays); 0 means healthy
 CODE_DT_COLLAPSE = wp.constant(2)
 CODE_DT_FORCED = wp.constant(7)
-FORCED_CFL_LIMIT = 0.5
-"""Largest Courant number a forced time step may reach before the run stops [-]: the
-symplectic scheme of the engine is stable to about 0.4 h / (c0 + viscous rate) (Monaghan 1992,
-the same acoustic bound with its viscous term); a ``dt_fixed`` beyond 0.5 of it runs into a
-blow-up that only the density band would catch, and with DBC walls not even that."""
+FORCED_CFL_LIMIT = 0.75
+"""Largest Courant number dt (c0 + viscous rate) / h a forced time step may reach before the
+run stops [-]. Monaghan (1992) gives about 0.4 for the acoustic bound; on the 2D jet-plate
+stability matrix a forced step of 0.47 h / c0 ran to an error of 0.028 and one of 0.94 h / c0
+blew up by step 341 (Adami walls; with DBC walls it ran on to a wrong answer): 0.75 stops a
+forced step inside that bracket's unstable half before it starts."""
 
 
 @wp.kernel
