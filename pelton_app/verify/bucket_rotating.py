@@ -74,12 +74,6 @@ PITCH_RATIO = 20.0
 """Default pitch diameter over jet diameter D / d_j [-] (within the 8-30 of built runners)."""
 ALPHA = 0.1
 """Artificial viscosity coefficient [-]."""
-WALL_VISCOSITY = 0.0
-"""Factor on the artificial viscosity between water and bucket [-] (:class:`sph.Physics`
-``wall_viscosity``): free-slip. The artificial viscosity of these resolutions is that of a
-Reynolds number of order 100 on the film (alpha h c0 / 8, Monaghan 2005); against the wall it
-grows a slow layer a third of the film thick that turns the jet short of the lip, where the
-real bucket flow, at Reynolds numbers of 10^5-10^6, loses 1-2 % to friction (Zhang 2016)."""
 C0_FACTOR = 10.0
 """Speed of sound over V_j [-]."""
 OUTPUT_DT = 5e-4
@@ -229,7 +223,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, preset="double-cu
         raise VerifyInputError(f"n_buckets must be a whole number of at least 3 (got {n_buckets!r})")
     u = phi * jet_speed
     omega = u / R
-    scheme = tank.physics(walls, c0_factor * jet_speed, alpha, {"wall_viscosity": WALL_VISCOSITY, "wall_tension": False, "penetration_allowance": bucket_static.PENETRATION_ALLOWANCE, **overrides}).replace(gravity=(0.0, 0.0, 0.0))
+    scheme = tank.physics(walls, c0_factor * jet_speed, alpha, bucket_scene.wall_settings(overrides)).replace(gravity=(0.0, 0.0, 0.0))
     builder = _translating_section if dim == 2 else _rotating_buckets
     scene, layout = builder(b, dp, jet_diameter, inlet_profile, R, omega, z, sector, t_end)
     inputs = dict(name=name, dim=dim, dp=dp, walls=walls, preset=preset, phi=phi, jet_speed=jet_speed, jet_diameter=jet_diameter,

@@ -6,7 +6,7 @@ d_j = 37 mm at U0 = 20 m/s into a static bucket of three cylinder shapes
 (thesis appendix B.4, :meth:`sph.Profile.klemetsen`) through a buffer-zone inlet
 (:class:`sph.Inlet`) — what the thesis could not do — or a uniform jet for comparison, and
 walls of Adami et al. (2012) without repulsive forces, free-slip for the artificial viscosity
-(:data:`WALL_VISCOSITY`) and pushing only (``wall_tension = False`` of :class:`sph.Physics`: a
+(:data:`pelton_app.verify.bucket_scene.WALL_SETTINGS`) and pushing only (``wall_tension = False`` of :class:`sph.Physics`: a
 sheet leaves the lip at zero pressure instead of wrapping round it by suction).
 
 * **3D**: the bucket section extruded over its 0.1 m length with open ends, the round jet on
@@ -78,16 +78,6 @@ PEER_OUTFLOW = {"Fluent": 140.0, "CFX": 142.0, "DualSPHysics (Furnes 2013)": 139
 """Outflow angles of other solvers [deg] (thesis table 6.4.2)."""
 ALPHA = 0.1
 """Artificial viscosity coefficient [-] (thesis table 6.1.1)."""
-PENETRATION_ALLOWANCE = 10
-"""Fluid particles that may be inside the bucket's wall at one check before the run stops [-]
-(:class:`sph.Physics` ``penetration_allowance``): the open ends and the inlet edge shed single
-particles into the wall; the worst count is reported as ``penetration_worst``."""
-WALL_VISCOSITY = 0.0
-"""Factor on the artificial viscosity between water and bucket [-] (:class:`sph.Physics`
-``wall_viscosity``): free-slip. The artificial viscosity of these resolutions is that of a
-Reynolds number of order 100 on the film (alpha h c0 / 8, Monaghan 2005); against the wall it
-grows a slow layer a third of the film thick that turns the jet short of the lip, where the
-real bucket flow, at Reynolds numbers of 10^5-10^6, loses 1-2 % to friction (Zhang 2016)."""
 C0_FACTOR = 10.0
 """Speed of sound over U0 [-] (thesis: c0 ~ 250 m/s = 12.5 U0; the jet-plate case found 10 enough)."""
 T_END = 0.04
@@ -223,7 +213,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, profile="measured
     scene.add_inlet(inlet, duration=t_end)
     u0 = float(jet_speed)
     gravity = (0.0, -tank.GRAVITY, 0.0)
-    scheme = tank.physics(walls, c0_factor * u0, alpha, {"wall_viscosity": WALL_VISCOSITY, "wall_tension": False, "penetration_allowance": PENETRATION_ALLOWANCE, **overrides}).replace(gravity=gravity)
+    scheme = tank.physics(walls, c0_factor * u0, alpha, bucket_scene.wall_settings(overrides)).replace(gravity=gravity)
 
     probe = _centreline_probe(bucket, wall_pos, dp, dim)
     h = tank.H_OVER_DP * dp

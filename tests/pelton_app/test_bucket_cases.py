@@ -23,7 +23,7 @@ def test_static_bucket_force_is_the_momentum_it_turns(static_2d):
     exit gate sees two or three particle rows."""
     x = static_2d.extras
     assert x["force_ratio"] == pytest.approx(1.0, abs=0.12)
-    assert x["penetration_worst"] <= bucket_static.PENETRATION_ALLOWANCE
+    assert x["penetration_worst"] <= bucket_scene.WALL_SETTINGS["penetration_allowance"]
 
 
 def test_static_bucket_outflow_angle_lies_between_the_cup_bottom_and_the_lip(static_2d):
