@@ -111,7 +111,8 @@ COLUMNS = {
     "outflow_particles": "main-flow particles in the exit gates [-]",
     "fluid_particles": "fluid particles in the domain [-]",
 }
-METRIC = "relative deviation of the SPH hydraulic efficiency from Euler's 2 (1 - cos beta) phi (1 - phi) with the measured relative outflow angle"
+METRIC = ("relative deviation of the SPH hydraulic efficiency from Euler's 2 (1 - cos beta) phi (1 - phi) with the measured relative outflow angle "
+          "(phi = 0, held still: of the torque from R M (1 - cos beta))")
 REFERENCE = "Euler turbine equation (Furnes 2013, NTNU MSc thesis, §3.1, eq. 3.1.6) with the simulated relative outflow angle"
 SUMMARY = "buckets on the pitch circle under a jet (2D moving section, 3D rotating bucket): torque, power, efficiency vs Euler, two torque estimates"
 
@@ -132,8 +133,10 @@ def check_inputs(dp, device, walls, dim, phi, jet_speed, jet_diameter, pitch_rat
     for name, value in (("jet_speed", jet_speed), ("jet_diameter", jet_diameter), ("pitch_ratio", pitch_ratio)):
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value > 0.0):
             raise VerifyInputError(f"{name} must be a positive number (got {value!r})")
-    if isinstance(phi, bool) or not isinstance(phi, (int, float)) or not (math.isfinite(phi) and 0.0 < phi < 1.0):
-        raise VerifyInputError(f"phi = u / V_j must lie between 0 and 1 for a bucket driven by the jet (got {phi!r})")
+    if isinstance(phi, bool) or not isinstance(phi, (int, float)) or not (math.isfinite(phi) and 0.0 <= phi <= 1.0):
+        raise VerifyInputError(f"phi = u / V_j must lie between 0 (held still) and 1 (runaway) (got {phi!r})")
+    if phi == 0.0 and dim == 3:
+        raise VerifyInputError("phi = 0 holds the bucket still: in 3D it would wait outside the jet; use phi > 0, or dim = 2 (the section held under the jet)")
     if not (4.0 <= pitch_ratio <= 60.0):
         raise VerifyInputError(f"pitch_ratio D / d_j = {pitch_ratio} is outside 4-60 (built runners: 8-30)")
     if not isinstance(sector, int) or isinstance(sector, bool) or not 1 <= sector <= 7:
@@ -280,7 +283,8 @@ def _translating_section(b, dp, d, profile, R, omega, z, sector, t_end):
     ps = bucket_scene.section_walls(b, dp, layers)
     u = omega * R
     vmax = float(max(profile.v))
-    t_end = RELATIVE_PASSES * d / (vmax - u) + 4.0 * d / vmax if t_end is None else t_end
+    # at runaway (u = V_j) no water catches the section: the run lasts as long as at phi = 0.9
+    t_end = RELATIVE_PASSES * d / max(vmax - u, 0.1 * vmax) + 4.0 * d / vmax if t_end is None else t_end
     if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end >= 4 * OUTPUT_DT):
         raise VerifyInputError(f"t_end must be a time in seconds of at least {4 * OUTPUT_DT:g} s (got {t_end!r})")
     tip = b.inlet_edge[1]
@@ -461,8 +465,9 @@ def _summarise(solver, series, inputs, layout, b, profile, device):
         m = (loads.time >= window[0]) & (loads.time <= window[1])
         torque_vane = float((loads.axial_torque("bucket")[m] * loads.dt[m]).sum() / loads.dt[m].sum())
         relative_flow = flow - inputs["u"] * (2.0 * 0.5 * d)
-        torque = torque_vane * flow / relative_flow
-        balance = _window_mean(t, series.column("torque_balance_Nm"), window) * flow / relative_flow
+        runner_share = flow / relative_flow if relative_flow > 0.0 else 1.0  # runaway: no water caught
+        torque = torque_vane * runner_share
+        balance = _window_mean(t, series.column("torque_balance_Nm"), window) * runner_share
         compared = torque
     else:
         tau = passage_period(omega, inputs["n_buckets"])
@@ -482,7 +487,12 @@ def _summarise(solver, series, inputs, layout, b, profile, device):
     speed2 = float(np.average(w2[ok], weights=n[ok])) if ok.any() else math.nan
     theory = euler_efficiency(phi, beta) if math.isfinite(beta) else math.nan
     theory_design = euler_efficiency(phi, b.exit_angle)
-    error = abs(efficiency - theory) / theory if math.isfinite(theory) and theory > 0 else math.nan
+    # the bucket held still (phi = 0): its torque against the momentum theory R M (1 - cos beta)
+    static_theory = inputs["R"] * bucket_scene.momentum_flux(profile, d, dim, rho) * (1.0 - math.cos(math.radians(beta))) if phi == 0.0 and math.isfinite(beta) else math.nan
+    if phi == 0.0:
+        error = abs(torque - static_theory) / static_theory if math.isfinite(static_theory) and static_theory > 0 else math.nan
+    else:
+        error = abs(efficiency - theory) / theory if math.isfinite(theory) and theory > 0 else math.nan
     difference = (balance - compared) / compared if compared != 0 and math.isfinite(balance) else math.nan
     final = solver.fields()
     history = {"t_s": t.tolist(), "torque_Nm": [_finite(v) for v in series.column("torque_Nm")]}
@@ -495,9 +505,9 @@ def _summarise(solver, series, inputs, layout, b, profile, device):
             "phi": phi, "jet_speed_m_s": vj, "jet_diameter_m": d, "pitch_diameter_m": 2.0 * inputs["R"], "n_buckets": inputs["n_buckets"],
             "sector": inputs["sector"], "omega_rad_s": omega, "speed_rpm": omega * 30.0 / math.pi, "profile": inputs["profile"],
             "c0_over_Vj": inputs["c0_factor"], "alpha": inputs["alpha"], "window_s": list(window),
-            "torque_nm": torque, "power_w": power, "jet_power_w": jet_power, "efficiency": efficiency,
+            "torque_nm": torque, "torque_momentum_theory_nm": _finite(static_theory), "power_w": power, "jet_power_w": jet_power, "efficiency": efficiency,
             "torque_body_nm": compared, "torque_balance_nm": _finite(balance), "torque_balance_difference": _finite(difference),
-            "outflow_angle_deg": _finite(beta), "relative_speed_ratio": _finite(speed2 / (vj * (1.0 - phi))) if math.isfinite(speed2) else None,
+            "outflow_angle_deg": _finite(beta), "relative_speed_ratio": _finite(speed2 / (vj * (1.0 - phi))) if math.isfinite(speed2) and phi < 1.0 else None,
             "euler_efficiency": _finite(theory), "euler_efficiency_design": theory_design, "design_exit_angle_deg": b.exit_angle,
             "fluid_particles": int(np.count_nonzero(final.fluid)), "removed": solver.removed, "penetration_worst": solver.penetration_worst, "torque_history": history, "curves": curves,
         },

@@ -44,7 +44,7 @@ def wall_settings(overrides):
 
 
 def section_walls(bucket, dp, layers):
-    """Boundary particles of the section of a bucket's wall (2D; a single cup's section).
+    """Boundary particles of the section of a bucket's wall (2D: one cup, or both and the splitter).
 
     Parameters
     ----------
@@ -65,7 +65,14 @@ def section_walls(bucket, dp, layers):
     from geometry.particles import boundary_particles_polyline
 
     thick = dataclasses.replace(bucket, wall_thickness=max(bucket.wall_thickness, layers * dp))
-    outline = np.vstack([thick.cup_curve(), thick.cup_curve(thick.wall_thickness)[::-1]])
+    back = thick.cup_curve(thick.wall_thickness)
+    if not thick.splitter:
+        outline = np.vstack([thick.cup_curve(), back[::-1]])
+    else:
+        # both cups and the solid splitter between them: the wetted profile from lip to lip, then
+        # the backs of the two cups from the right lip to the splitter plane and on to the left lip
+        right = back[back[:, 0] >= 0.0]
+        outline = np.vstack([thick.profile(), right[::-1], right * np.array([-1.0, 1.0])])
     return boundary_particles_polyline(outline, dp, layers, closed=True, fluid_side="left")
 
 

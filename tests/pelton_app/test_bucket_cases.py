@@ -55,6 +55,17 @@ def test_rotating_bucket_torques_agree_and_efficiency_is_bounded():
     assert x["torque_nm"] > 0.0 and x["power_w"] == pytest.approx(x["torque_nm"] * x["omega_rad_s"])
 
 
+def test_section_held_still_carries_the_momentum_theory_torque_and_at_runaway_none():
+    """phi = 0: T = R M (1 - cos beta), the momentum balance of the static case about the runner
+    axis (12 %, as the static bucket's force); phi = 1: the jet never catches the section, so the
+    efficiency is nil (below 1 % of the jet's power)."""
+    held = bucket_rotating.run(dp=COARSE, dim=2, phi=0.0)
+    assert held.extras["torque_nm"] == pytest.approx(held.extras["torque_momentum_theory_nm"], rel=0.12)
+    assert held.extras["efficiency"] == 0.0
+    runaway = bucket_rotating.run(dp=COARSE, dim=2, phi=1.0, t_end=0.01)
+    assert abs(runaway.extras["efficiency"]) < 0.01
+
+
 def test_section_walls_lie_beneath_the_wetted_curve_and_the_jet_carries_its_profile():
     from geometry.bucket import double_cup
     from sph import Profile
@@ -72,12 +83,12 @@ def test_section_walls_lie_beneath_the_wetted_curve_and_the_jet_carries_its_prof
 
 
 @pytest.mark.parametrize("kwargs, key", [
-    ({"phi": 1.2}, "phi"), ({"preset": "turgo"}, "preset"), ({"bucket": {"exit_angel": 170.0}}, "exit_angel"),
+    ({"phi": 1.2}, "phi"), ({"phi": 0.0, "dim": 3}, "holds the bucket still"), ({"preset": "turgo"}, "preset"), ({"bucket": {"exit_angel": 170.0}}, "exit_angel"),
     ({"dp": 0.02}, "too coarse"), ({"sector": 0}, "sector"), ({"bucket": {"exit_angle": -5.0}}, "bucket"),
 ])
 def test_rotating_case_refuses_impossible_inputs(kwargs, key):
     with pytest.raises(VerifyInputError, match=key):
-        bucket_rotating.prepare(dim=2, **kwargs)
+        bucket_rotating.prepare(**{"dim": 2, **kwargs})
 
 
 def test_euler_efficiency_peaks_at_half_the_jet_speed():
