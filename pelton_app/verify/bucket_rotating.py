@@ -498,8 +498,8 @@ def _summarise(solver, series, inputs, layout, b, profile, device):
     history = {"t_s": t.tolist(), "torque_Nm": [_finite(v) for v in series.column("torque_Nm")]}
     curves = [{"name": "torque", "title": "Torque on the bucket(s)", "x_label": "t [s]", "y_label": "T [N m]" + (" per m" if dim == 2 else ""),
                "series": [{"label": "body torque (write-interval means)", "x": history["t_s"], "y": history["torque_Nm"], "style": "line"}]}]
-    return VerifyResult(
-        case=inputs["name"], metric=METRIC, error=error, reference=REFERENCE, wall_s=solver.wall_s, particles=len(final.pid), steps=solver.steps, device=device,
+    return VerifyResult.of_run(
+        inputs["name"], METRIC, REFERENCE, error, solver, device, len(final.pid),
         extras={
             "dim": dim, "walls": inputs["walls"], "dp": inputs["dp"], "dj_over_dp": d / inputs["dp"], "preset": inputs["preset"],
             "phi": phi, "jet_speed_m_s": vj, "jet_diameter_m": d, "pitch_diameter_m": 2.0 * inputs["R"], "n_buckets": inputs["n_buckets"],

@@ -345,15 +345,8 @@ def _summarise(solver, series, inputs, probe, inlet_profile, device):
          "series": [{"label": "SPH", "x": t.tolist(), "y": [_finite(v) for v in series.column("outflow_angle_deg")], "style": "line"},
                     {"label": "observed 142.4°", "x": [float(t[0]), float(t[-1])], "y": [MEASURED_OUTFLOW[0]] * 2, "style": "line"}]},
     ]
-    return VerifyResult(
-        case=NAME,
-        metric=METRIC,
-        error=error,
-        reference=REFERENCE,
-        wall_s=solver.wall_s,
-        particles=len(final.pid),
-        steps=solver.steps,
-        device=device,
+    return VerifyResult.of_run(
+        NAME, METRIC, REFERENCE, error, solver, device, len(final.pid),
         extras={
             "dim": dim,
             "walls": inputs["walls"],

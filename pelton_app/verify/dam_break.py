@@ -182,15 +182,8 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
             curve_series("SPH", times, fronts, "line"),
             curve_series("Martin & Moyce (1952), a = 2.25 in", T_ref, Z_ref, "points"),
         )
-        return VerifyResult(
-            case=NAME,
-            metric=METRIC,
-            error=float(np.mean(np.abs(deviation))),
-            reference=REFERENCE,
-            wall_s=solver.wall_s,
-            particles=scene.n_fluid + scene.n_boundary,
-            steps=solver.steps,
-            device=device,
+        return VerifyResult.of_run(
+            NAME, METRIC, REFERENCE, float(np.mean(np.abs(deviation))), solver, device, scene.n_fluid + scene.n_boundary,
             extras={
                 "dim": dim,
                 "walls": walls,

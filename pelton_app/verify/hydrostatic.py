@@ -166,15 +166,8 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, t_end=T_END, alph
             curve_series("SPH (layer means)", z_layer, p_layer, "points"),
             curve_series("rho0 g (H - z)", z_layer, exact, "line"),
         )
-        return VerifyResult(
-            case=NAME,
-            metric=METRIC,
-            error=error,
-            reference=REFERENCE,
-            wall_s=solver.wall_s,
-            particles=scene.n_fluid + scene.n_boundary,
-            steps=solver.steps,
-            device=device,
+        return VerifyResult.of_run(
+            NAME, METRIC, REFERENCE, error, solver, device, scene.n_fluid + scene.n_boundary,
             extras={
                 "dim": dim,
                 "walls": walls,

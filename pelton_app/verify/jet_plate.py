@@ -432,15 +432,8 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
             curve_series("SPH, plate surface particles", centres, [np.nan if v is None else v for v in binned], "points"),
             curve_series("free-streamline solution" if dim == 2 else "Gaussian exp(-2 (r/d)^2), momentum-matched", centres, reference, "line"),
         )
-        return VerifyResult(
-            case=NAME,
-            metric=METRIC,
-            error=error,
-            reference=REFERENCE,
-            wall_s=solver.wall_s,
-            particles=len(final.pid),
-            steps=solver.steps,
-            device=device,
+        return VerifyResult.of_run(
+            NAME, METRIC, REFERENCE, error, solver, device, len(final.pid),
             extras={
                 "dim": dim,
                 "walls": walls,

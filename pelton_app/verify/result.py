@@ -54,6 +54,12 @@ class VerifyResult:
         if clash:
             raise ValueError(f"extras may not redefine the contract keys {sorted(clash)}")
 
+    @classmethod
+    def of_run(cls, case, metric, reference, error, solver, device, particles, extras):
+        """The result of one finished solver run, its wall time and steps read from ``solver``."""
+        return cls(case=case, metric=metric, error=error, reference=reference, wall_s=solver.wall_s, particles=int(particles),
+                   steps=solver.steps, device=device, extras=extras)
+
     def to_dict(self) -> dict:
         """The contract keys, in contract order, followed by the extras."""
         contract = {
