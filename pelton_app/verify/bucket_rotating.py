@@ -60,7 +60,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from pelton_app.verify import bucket_scene, bucket_static, tank
-from pelton_app.verify.case import Prepared, drive
+from pelton_app.verify.case import Prepared, drive, json_number
 from pelton_app.verify.result import VerifyInputError, VerifyResult
 
 NAME = "bucket-rotating"
@@ -495,7 +495,7 @@ def _summarise(solver, series, inputs, layout, b, profile, device):
         error = abs(efficiency - theory) / theory if math.isfinite(theory) and theory > 0 else math.nan
     difference = (balance - compared) / compared if compared != 0 and math.isfinite(balance) else math.nan
     final = solver.fields()
-    history = {"t_s": t.tolist(), "torque_Nm": [_finite(v) for v in series.column("torque_Nm")]}
+    history = {"t_s": t.tolist(), "torque_Nm": [json_number(v) for v in series.column("torque_Nm")]}
     curves = [{"name": "torque", "title": "Torque on the bucket(s)", "x_label": "t [s]", "y_label": "T [N m]" + (" per m" if dim == 2 else ""),
                "series": [{"label": "body torque (write-interval means)", "x": history["t_s"], "y": history["torque_Nm"], "style": "line"}]}]
     return VerifyResult.of_run(
@@ -505,15 +505,11 @@ def _summarise(solver, series, inputs, layout, b, profile, device):
             "phi": phi, "jet_speed_m_s": vj, "jet_diameter_m": d, "pitch_diameter_m": 2.0 * inputs["R"], "n_buckets": inputs["n_buckets"],
             "sector": inputs["sector"], "omega_rad_s": omega, "speed_rpm": omega * 30.0 / math.pi, "profile": inputs["profile"],
             "c0_over_Vj": inputs["c0_factor"], "alpha": inputs["alpha"], "window_s": list(window),
-            "torque_nm": torque, "torque_momentum_theory_nm": _finite(static_theory), "power_w": power, "jet_power_w": jet_power, "efficiency": efficiency,
-            "torque_body_nm": compared, "torque_balance_nm": _finite(balance), "torque_balance_difference": _finite(difference),
-            "outflow_angle_deg": _finite(beta), "relative_speed_ratio": _finite(speed2 / (vj * (1.0 - phi))) if math.isfinite(speed2) and phi < 1.0 else None,
-            "euler_efficiency": _finite(theory), "euler_efficiency_design": theory_design, "design_exit_angle_deg": b.exit_angle,
+            "torque_nm": torque, "torque_momentum_theory_nm": json_number(static_theory), "power_w": power, "jet_power_w": jet_power, "efficiency": efficiency,
+            "torque_body_nm": compared, "torque_balance_nm": json_number(balance), "torque_balance_difference": json_number(difference),
+            "outflow_angle_deg": json_number(beta), "relative_speed_ratio": json_number(speed2 / (vj * (1.0 - phi))) if math.isfinite(speed2) and phi < 1.0 else None,
+            "euler_efficiency": json_number(theory), "euler_efficiency_design": theory_design, "design_exit_angle_deg": b.exit_angle,
             "fluid_particles": int(np.count_nonzero(final.fluid)), "removed": solver.removed, "penetration_worst": solver.penetration_worst, "torque_history": history, "curves": curves,
         },
     )
 
-
-def _finite(value):
-    """A float, or None for NaN (JSON has no NaN)."""
-    return float(value) if np.isfinite(value) else None

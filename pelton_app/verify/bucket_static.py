@@ -60,7 +60,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from pelton_app.verify import bucket_scene, tank
-from pelton_app.verify.case import Prepared, drive
+from pelton_app.verify.case import Prepared, drive, json_number
 from pelton_app.verify.result import VerifyInputError, VerifyResult
 
 NAME = "bucket-static"
@@ -332,7 +332,7 @@ def _summarise(solver, series, inputs, probe, inlet_profile, device):
     bins = np.arange(40.0, 206.0, 4.0)
     centres = 0.5 * (bins[1:] + bins[:-1])
     which = np.digitize(probe.theta, bins) - 1
-    cp_binned = [_finite(cp[which == k].mean()) if np.any(which == k) else None for k in range(len(centres))]
+    cp_binned = [json_number(cp[which == k].mean()) if np.any(which == k) else None for k in range(len(centres))]
     final = solver.fields()
     curves = [
         {"name": "cp_theta", "title": "Centreline wall pressure", "x_label": "position angle θ [deg]", "y_label": "Cp = p / (ρ U0²) [-]",
@@ -340,9 +340,9 @@ def _summarise(solver, series, inputs, probe, inlet_profile, device):
                     {"label": "Klemetsen (2010), taps", "x": list(MEASURED_THETA), "y": list(MEASURED_CP), "style": "points"},
                     {"label": "taps read as p / (½ ρ U0²)", "x": list(MEASURED_THETA), "y": [v / 2.0 for v in MEASURED_CP], "style": "points"}]},
         {"name": "film", "title": "Water-film thickness on the centreline", "x_label": "position angle θ [deg]", "y_label": "film thickness / d_j [-]",
-         "series": [{"label": "SPH, window mean", "x": probe.station_theta.tolist(), "y": [_finite(v / DIAMETER) for v in film], "style": "line"}]},
+         "series": [{"label": "SPH, window mean", "x": probe.station_theta.tolist(), "y": [json_number(v / DIAMETER) for v in film], "style": "line"}]},
         {"name": "outflow", "title": "Outflow angle", "x_label": "t [s]", "y_label": "β [deg]",
-         "series": [{"label": "SPH", "x": t.tolist(), "y": [_finite(v) for v in series.column("outflow_angle_deg")], "style": "line"},
+         "series": [{"label": "SPH", "x": t.tolist(), "y": [json_number(v) for v in series.column("outflow_angle_deg")], "style": "line"},
                     {"label": "observed 142.4°", "x": [float(t[0]), float(t[-1])], "y": [MEASURED_OUTFLOW[0]] * 2, "style": "line"}]},
     ]
     return VerifyResult.of_run(
@@ -358,20 +358,20 @@ def _summarise(solver, series, inputs, probe, inlet_profile, device):
             "alpha": inputs["alpha"],
             "window_s": [0.5 * inputs["t_end"], inputs["t_end"]],
             "cp_normalisation": "p / (rho U0^2)",
-            "cp_taps": [_finite(v) for v in cp_taps],
+            "cp_taps": [json_number(v) for v in cp_taps],
             "cp_measured": list(MEASURED_CP),
             "theta_taps_deg": list(MEASURED_THETA),
             "error_half_rho_u2": error_half,
-            "outflow_angle_deg": _finite(beta),
-            "outflow_spread_deg": _finite(spread),
+            "outflow_angle_deg": json_number(beta),
+            "outflow_spread_deg": json_number(spread),
             "outflow_angle_reference_deg": MEASURED_OUTFLOW[0],
-            "outflow_error_deg": _finite(beta - MEASURED_OUTFLOW[0]),
+            "outflow_error_deg": json_number(beta - MEASURED_OUTFLOW[0]),
             "force_jet_N": force,
             "momentum_flux_N": momentum,
-            "force_ratio": _finite(force / theory) if math.isfinite(theory) else None,
+            "force_ratio": json_number(force / theory) if math.isfinite(theory) else None,
             "force_ratio_design": force / (momentum * (1.0 - math.cos(math.radians(design_beta)))),
             "film_theta_deg": probe.station_theta.tolist(),
-            "film_thickness_m": [_finite(v) for v in film],
+            "film_thickness_m": [json_number(v) for v in film],
             "fluid_particles": int(np.count_nonzero(final.fluid)),
             "removed": solver.removed,
             "penetration_worst": solver.penetration_worst,
@@ -379,7 +379,3 @@ def _summarise(solver, series, inputs, probe, inlet_profile, device):
         },
     )
 
-
-def _finite(value):
-    """A float, or None for NaN (JSON has no NaN)."""
-    return float(value) if np.isfinite(value) else None

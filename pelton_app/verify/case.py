@@ -220,6 +220,15 @@ def layer_means(z, values, dp: float):
     return np.bincount(index, z) / counts, np.bincount(index, values) / counts
 
 
+def json_number(value):
+    """A float, or None for NaN and inf (JSON has neither).
+
+    >>> json_number(2), json_number(float("nan"))
+    (2.0, None)
+    """
+    return float(value) if np.isfinite(value) else None
+
+
 def curve(name: str, title: str, x_label: str, y_label: str, *series: dict) -> dict:
     """One entry of ``extras["curves"]``: a plot the report draws as it is.
 

@@ -86,7 +86,7 @@ import math
 import numpy as np
 
 from pelton_app.verify import tank
-from pelton_app.verify.case import Prepared, check_number, curve, curve_series, drive
+from pelton_app.verify.case import Prepared, check_number, curve, curve_series, drive, json_number
 from pelton_app.verify.result import VerifyInputError, VerifyResult
 
 NAME = "jet-plate"
@@ -417,7 +417,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
         centres = 0.5 * (edges[1:] + edges[:-1])
         which = np.digitize(radius[surface] / d, edges) - 1
         mean_surface = surface_p[window].mean(axis=0) if window.any() else np.full(int(surface.sum()), np.nan)
-        binned = [_finite(mean_surface[which == k].mean()) if np.any(which == k) else None for k in range(PROFILE_BINS)]
+        binned = [json_number(mean_surface[which == k].mean()) if np.any(which == k) else None for k in range(PROFILE_BINS)]
         reference = reference_profile(centres, dim)
 
         momentum = rho0 * volume_flow(inlet.profile, d, dim) * U
@@ -458,8 +458,8 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
                 "penetration_worst": solver.penetration_worst,
                 "stagnation": {
                     "tU_L": [float(v) for v in t],
-                    "p_rhoU2": [_finite(v / 2.0) for v in ratio],
-                    "p_wall_rhoU2": [_finite(v / 2.0) for v in wall_ratio],
+                    "p_rhoU2": [json_number(v / 2.0) for v in ratio],
+                    "p_wall_rhoU2": [json_number(v / 2.0) for v in wall_ratio],
                 },
                 "profile": {
                     "r_d": [float(c) for c in centres],
@@ -516,10 +516,6 @@ def _between(t, interval):
     """Mask of the instants t within the closed interval [a, b] [-]."""
     return (t >= interval[0] - 1e-9) & (t <= interval[1] + 1e-9)
 
-
-def _finite(value):
-    """A float, or None for NaN (JSON has no NaN)."""
-    return float(value) if np.isfinite(value) else None
 
 
 def _deviation(ratios):
