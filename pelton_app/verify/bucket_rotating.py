@@ -47,6 +47,8 @@ References
 K. Furnes (2013). Flow in Pelton turbines. MSc thesis, NTNU, §3.1 and §9.4.1.
 J. S. Anagnostopoulos, D. E. Papantonis (2012). A fast Lagrangian simulation method for flow
 analysis and runner design in Pelton turbines. J. Hydrodynamics 24, 930-941.
+S. L. Dixon, C. A. Hall (2014). Fluid Mechanics and Thermodynamics of Turbomachinery, 7th ed.
+Butterworth-Heinemann, ch. 9 (the Pelton wheel's bucket friction factor k = w2 / w1).
 Z. Zhang (2016). Pelton Wheels: Fundamentals and Applications. Springer (the moving-vane and
 runner flow rates, ch. 3).
 """
@@ -102,6 +104,13 @@ CV_MARGIN = 2.0
 kernel support (2 h beyond their particles), so that no water outside it touches a bucket [-]."""
 CLEARANCE = 2.0
 """3D: a bucket starts this many spacings clear of the jet [-]."""
+RELATIVE_SPEED_FLOOR = 0.6
+"""Least relative outflow speed w2 / w1 of a bucket flow the case vouches for [-]. The bucket
+friction factor k = w2 / w1 of Pelton theory is 0.8-0.98 in the textbooks' worked runners (Dixon
+& Hall 2014, §9 on the Pelton wheel); below 0.6 the water has lost two thirds of its relative
+kinetic energy in the bucket, which no bucket does: the film is too few particles thick and the
+artificial viscosity and the walls brake it (3D at d_j/dp = 8: w2 / w1 = 0.24; 2D at d_j/dp =
+10 and 20: 0.77 and 0.84)."""
 COLUMNS = {
     "t_s": "simulated time [s]",
     "torque_Nm": "body torque of the water on the bucket(s) about the runner axis, mean over the last write interval [N m] (2D: per metre)",
@@ -115,6 +124,30 @@ METRIC = ("relative deviation of the SPH hydraulic efficiency from Euler's 2 (1 
           "(phi = 0, held still: of the torque from R M (1 - cos beta))")
 REFERENCE = "Euler turbine equation (Furnes 2013, NTNU MSc thesis, §3.1, eq. 3.1.6) with the simulated relative outflow angle"
 SUMMARY = "buckets on the pitch circle under a jet (2D moving section, 3D rotating bucket): torque, power, efficiency vs Euler, two torque estimates"
+
+
+def resolution_warnings(relative_speed_ratio, dj_over_dp):
+    """Why a finished run's torque cannot be trusted, in words (empty if it can).
+
+    Parameters
+    ----------
+    relative_speed_ratio : float or None
+        Relative outflow speed over the relative inflow speed, w2 / w1 [-] (None at runaway,
+        where no water is caught).
+    dj_over_dp : float
+        Particles across the jet [-].
+
+    Examples
+    --------
+    >>> resolution_warnings(0.84, 20.0)
+    []
+    >>> resolution_warnings(0.24, 8.0)[0][:58]
+    'film under-resolved: the water leaves the bucket at w2/w1 '
+    """
+    if relative_speed_ratio is None or not math.isfinite(relative_speed_ratio) or relative_speed_ratio >= RELATIVE_SPEED_FLOOR:
+        return []
+    return [f"film under-resolved: the water leaves the bucket at w2/w1 = {relative_speed_ratio:.2f} of its relative speed (a bucket keeps 0.8-0.98; "
+            f"below {RELATIVE_SPEED_FLOOR:g} the film is too few particles thick at d_j/dp = {dj_over_dp:.3g}): refine dp"]
 
 
 def euler_efficiency(phi, beta_deg, cv=1.0):
@@ -495,6 +528,7 @@ def _summarise(solver, series, inputs, layout, b, profile, device):
         error = abs(efficiency - theory) / theory if math.isfinite(theory) and theory > 0 else math.nan
     difference = (balance - compared) / compared if compared != 0 and math.isfinite(balance) else math.nan
     final = solver.fields()
+    relative_speed = speed2 / (vj * (1.0 - phi)) if math.isfinite(speed2) and phi < 1.0 else None
     history = {"t_s": t.tolist(), "torque_Nm": [json_number(v) for v in series.column("torque_Nm")]}
     curves = [{"name": "torque", "title": "Torque on the bucket(s)", "x_label": "t [s]", "y_label": "T [N m]" + (" per m" if dim == 2 else ""),
                "series": [{"label": "body torque (write-interval means)", "x": history["t_s"], "y": history["torque_Nm"], "style": "line"}]}]
@@ -507,9 +541,10 @@ def _summarise(solver, series, inputs, layout, b, profile, device):
             "c0_over_Vj": inputs["c0_factor"], "alpha": inputs["alpha"], "window_s": list(window),
             "torque_nm": torque, "torque_momentum_theory_nm": json_number(static_theory), "power_w": power, "jet_power_w": jet_power, "efficiency": efficiency,
             "torque_body_nm": compared, "torque_balance_nm": json_number(balance), "torque_balance_difference": json_number(difference),
-            "outflow_angle_deg": json_number(beta), "relative_speed_ratio": json_number(speed2 / (vj * (1.0 - phi))) if math.isfinite(speed2) and phi < 1.0 else None,
+            "outflow_angle_deg": json_number(beta), "relative_speed_ratio": json_number(relative_speed) if relative_speed is not None else None,
             "euler_efficiency": json_number(theory), "euler_efficiency_design": theory_design, "design_exit_angle_deg": b.exit_angle,
-            "fluid_particles": int(np.count_nonzero(final.fluid)), "removed": solver.removed, "penetration_worst": solver.penetration_worst, "torque_history": history, "curves": curves,
+            "fluid_particles": int(np.count_nonzero(final.fluid)), "removed": solver.removed, "penetration_worst": solver.penetration_worst,
+            "warnings": resolution_warnings(relative_speed, d / inputs["dp"]), "torque_history": history, "curves": curves,
         },
     )
 

@@ -113,6 +113,13 @@ EXTENTS = ()
 """No length must be a whole number of spacings (the curved walls are sampled on the lattice)."""
 MIN_ACROSS = 6
 """Fewest particles across the jet [-]."""
+STAGNATION_MARGIN = 1.2
+"""Largest window-mean wall pressure the case vouches for, over the jet's stagnation pressure
+½ ρ V_max² [-]: in steady flow Bernoulli bounds the pressure everywhere by the stagnation
+pressure of the fastest streamline (gravity adds ρ g Δy ~ 0.003 ρ U0² over the bucket); the
+margin holds the weakly compressible window mean's acoustic scatter (with Adami walls the 2D
+section, where the water stagnates in the cup, reads 1.01-1.06 of the bound at c0/U0 = 10-20).
+DBC wall particles read their repulsion pressure, 16 times the bound on the 2D section."""
 COLUMNS = {
     "t_s": "simulated time [s]",
     "force_jet_N": "force of the water on the bucket along the jet, mean over the last write interval [N] (2D: per metre)",
@@ -298,6 +305,30 @@ def _film(f, probe, h, dim):
     return film_thickness(f, probe.stations, probe.normals, h, kinds=(-1, 0), max_thickness=1.5 * DIAMETER)
 
 
+def stagnation_warnings(cp_max, core_speed, jet_speed):
+    """Why the wall pressure of a finished run cannot be trusted, in words (empty if it can).
+
+    Parameters
+    ----------
+    cp_max : float
+        Largest window-mean wall pressure along the centreline, over ρ U0² [-].
+    core_speed, jet_speed : float
+        The jet's fastest speed V_max and its nominal speed U0 [m/s].
+
+    Examples
+    --------
+    >>> stagnation_warnings(0.45, 20.55, 20.0)
+    []
+    >>> stagnation_warnings(2.6, 20.55, 20.0)[0].split(":")[0]
+    "wall pressure not the water's"
+    """
+    bound = 0.5 * (core_speed / jet_speed) ** 2
+    if not math.isfinite(cp_max) or cp_max <= STAGNATION_MARGIN * bound:
+        return []
+    return [f"wall pressure not the water's: the centreline reads Cp = {cp_max:.3g}, {cp_max / bound:.2g} times the jet's stagnation pressure "
+            f"{bound:.3g} that bounds a steady flow (DBC's repulsion, or acoustic noise the scheme does not damp)"]
+
+
 def _summarise(solver, series, inputs, probe, inlet_profile, device):
     """Window means, the comparison with the measurements and the curves of the report."""
     from analysis.wall_pressure import mean_at
@@ -333,6 +364,8 @@ def _summarise(solver, series, inputs, probe, inlet_profile, device):
     centres = 0.5 * (bins[1:] + bins[:-1])
     which = np.digitize(probe.theta, bins) - 1
     cp_binned = [json_number(cp[which == k].mean()) if np.any(which == k) else None for k in range(len(centres))]
+    cp_max = max((v for v in cp_binned if v is not None), default=math.nan)
+    core_speed = float(np.max(inlet_profile.v))
     final = solver.fields()
     curves = [
         {"name": "cp_theta", "title": "Centreline wall pressure", "x_label": "position angle θ [deg]", "y_label": "Cp = p / (ρ U0²) [-]",
@@ -375,6 +408,9 @@ def _summarise(solver, series, inputs, probe, inlet_profile, device):
             "fluid_particles": int(np.count_nonzero(final.fluid)),
             "removed": solver.removed,
             "penetration_worst": solver.penetration_worst,
+            "cp_max": json_number(cp_max),
+            "cp_stagnation": 0.5 * (core_speed / u0) ** 2,
+            "warnings": stagnation_warnings(cp_max, core_speed, u0),
             "curves": curves,
         },
     )

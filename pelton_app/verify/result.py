@@ -60,6 +60,11 @@ class VerifyResult:
         return cls(case=case, metric=metric, error=error, reference=reference, wall_s=solver.wall_s, particles=int(particles),
                    steps=solver.steps, device=device, extras=extras)
 
+    @classmethod
+    def from_dict(cls, data):
+        """The result that :meth:`to_dict` wrote (e.g. read back from a JSON file)."""
+        return cls(**{k: data[k] for k in CONTRACT_KEYS}, extras={k: v for k, v in data.items() if k not in CONTRACT_KEYS})
+
     def to_dict(self) -> dict:
         """The contract keys, in contract order, followed by the extras."""
         contract = {

@@ -105,10 +105,29 @@ def run(dp=None, device="cpu", walls="adami", dim=None, *, phis=PHIS, **options)
         raise VerifyInputError(f"phis needs at least 3 speed ratios for a peak (got {len(phis)})")
     if "phi" in options or "rpm" in options:
         raise VerifyInputError("the runner sweep sets phi itself: give phis = [...]")
-    points, results = [], []
-    for phi in phis:
-        r = drive(prepare(dp, device, walls, dim, phi=phi, **options), device)
-        results.append(r)
+    return sweep_result(phis, [drive(prepare(dp, device, walls, dim, phi=phi, **options), device) for phi in phis], device)
+
+
+def sweep_result(phis, results, device):
+    """The efficiency curve of a sweep from its operating points' results.
+
+    Parameters
+    ----------
+    phis : sequence of float
+        Speed ratios [-], ascending, at least 3.
+    results : sequence of VerifyResult
+        The result of each operating point (:func:`prepare` driven), in the order of ``phis``
+        (points run apart, e.g. one process each on a GPU, are combined here).
+    device : str
+        Where they ran.
+
+    Returns
+    -------
+    VerifyResult
+        As :func:`run`.
+    """
+    points = []
+    for phi, r in zip(phis, results):
         x = r.extras
         points.append({"phi": phi, "efficiency": x["efficiency"], "euler_efficiency": x["euler_efficiency"], "outflow_angle_deg": x["outflow_angle_deg"],
                        "torque_nm": x["torque_nm"], "torque_balance_difference": x["torque_balance_difference"], "wall_s": r.wall_s, "particles": r.particles,

@@ -93,3 +93,26 @@ def test_rotating_case_refuses_impossible_inputs(kwargs, key):
 
 def test_euler_efficiency_peaks_at_half_the_jet_speed():
     assert bucket_rotating.euler_efficiency(0.5, 165.0) == pytest.approx(0.5 * (1 - math.cos(math.radians(165.0))))
+
+
+def test_runner_sweep_from_separate_points_finds_euler_peak():
+    """Points run apart (one process each) and read back from JSON combine into the sweep's curve:
+    efficiencies on Euler's curve at constant beta put both peaks at phi = 1/2 and eta = (1 - cos beta) / 2."""
+    from pelton_app.verify import runner
+    from pelton_app.verify.result import VerifyResult
+
+    beta = 160.0
+    phis = [0.3, 0.4, 0.47, 0.55, 0.7]
+    points = []
+    for phi in phis:
+        eta = bucket_rotating.euler_efficiency(phi, beta)
+        r = VerifyResult(case="bucket-rotating", metric="m", error=0.0, reference="r", wall_s=1.0, particles=10, steps=5, device="cpu",
+                         extras={"efficiency": eta, "euler_efficiency": eta, "outflow_angle_deg": beta, "torque_nm": 1.0, "torque_balance_difference": 0.01 * phi,
+                                 "design_exit_angle_deg": 165.0, "dim": 3, "walls": "adami", "dp": 0.0037, "dj_over_dp": 10.0, "preset": "double-cup",
+                                 "sector": 3, "jet_speed_m_s": 20.0, "pitch_diameter_m": 0.74, "n_buckets": 25})
+        points.append(VerifyResult.from_dict(r.to_dict()))
+    x = runner.sweep_result(phis, points, "cpu").extras
+    assert x["peak_phi"] == pytest.approx(0.5, abs=1e-9)
+    assert x["theory_peak_phi"] == pytest.approx(0.5, abs=0.005)
+    assert x["peak_efficiency"] == pytest.approx((1 - math.cos(math.radians(beta))) / 2, rel=1e-9)
+    assert x["torque_balance_difference"] == pytest.approx(0.007)

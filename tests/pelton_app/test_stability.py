@@ -12,7 +12,7 @@ from pelton_app import stability
 from pelton_app.commands.stability import stability as stability_command
 from pelton_app.commands.study import sweep_path
 from pelton_app.study import load_sweep
-from pelton_app.verify import jet_plate
+from pelton_app.verify import bucket_rotating, bucket_static, jet_plate
 
 DP = 0.02
 T_END = 24.0
@@ -198,5 +198,62 @@ def test_command_refuses_a_case_without_tolerances_in_one_line(tmp_path, app, mo
     path.write_text('[study]\nname = "h"\ncase = "hydrostatic"\n[sweep]\ndp = [0.05]\n')
     result = CliRunner().invoke(app, ["stability", str(path), "--out", str(tmp_path / "out")])
     assert result.exit_code == 2
-    assert result.stderr == "error: case 'hydrostatic' has no stability tolerance: known cases are jet-plate, dam-break\n"
+    assert result.stderr == "error: case 'hydrostatic' has no stability tolerance: known cases are jet-plate, bucket-static, bucket-rotating, dam-break\n"
     assert not (tmp_path / "out").exists()
+
+
+def _rotating(phi, **result):
+    base = {"error": 0.06, "phi": phi, "efficiency": 0.62, "torque_balance_difference": 0.01, "torque_body_nm": 3000.0, "torque_balance_nm": 3030.0,
+            "pitch_diameter_m": 0.74, "jet_power_w": 148000.0, "jet_speed_m_s": 20.0, "penetration_worst": 0, "warnings": []}
+    return {"key": "k", "case": "bucket-rotating", "settings": {}, "status": "ok", "result": {**base, **result}}
+
+
+def test_rotating_bucket_is_judged_at_its_operating_point():
+    assert stability.classify(_rotating(0.47)).status == stability.WITHIN
+    assert stability.classify(_rotating(0.47, error=0.2)).reason == "error = 0.2 (<= 0.15)"
+    # held still the error is the torque's against the momentum theory, as strict as the plate force
+    assert stability.classify(_rotating(0.0, error=0.12, efficiency=0.0)).reason == "error = 0.12 (<= 0.1)"
+    # more power than a 180-degree turn can give
+    assert stability.classify(_rotating(0.47, efficiency=1.01)).reason.startswith("efficiency = 1.01")
+    assert stability.classify(_rotating(0.47, torque_balance_difference=-0.08)).reason == "torque balance = -0.08 (|.| <= 0.05)"
+    # runaway: no error, the torques compared on the jet's scale R rho Q Vj = 0.37 m * 740 N
+    runaway = _rotating(1.0, error=None, efficiency=0.01, torque_body_nm=5.0, torque_balance_nm=9.0)
+    assert stability.classify(runaway).status == stability.WITHIN
+    runaway["result"]["torque_balance_nm"] = 5.0 + 0.06 * 0.37 * 740.0
+    assert stability.classify(runaway).reason.startswith("torque balance = 0.06")
+    # an under-resolved film the case reports itself
+    thin = _rotating(0.47, error=0.4, warnings=["film under-resolved: ..."])
+    assert stability.classify(thin).status == stability.FLAGGED
+
+
+def _static(dim, **result):
+    base = {"error": 0.09, "dim": dim, "force_ratio": 1.01, "outflow_angle_deg": 66.0, "cp_max": 0.38, "cp_stagnation": 0.528, "penetration_worst": 0, "warnings": []}
+    return {"key": "k", "case": "bucket-static", "settings": {}, "status": "ok", "result": {**base, **result}}
+
+
+def test_static_bucket_is_judged_by_momentum_pressure_bound_and_in_3d_by_the_taps():
+    assert stability.classify(_static(3)).status == stability.WITHIN
+    assert stability.classify(_static(3, error=0.15)).reason == "error = 0.15 (<= 0.1)"
+    assert stability.classify(_static(2, error=0.15)).status == stability.WITHIN  # the section is not the measured bucket
+    assert stability.classify(_static(2, force_ratio=1.2)).reason == "force = 1.2 (within 10 % of 1)"
+    assert stability.classify(_static(2, outflow_angle_deg=None)).reason == "outflow = n/a (in (0, 180])"
+    assert stability.classify(_static(2, cp_max=0.7)).reason.startswith("pressure = 1.326")
+    dbc = _static(2, cp_max=2.6, warnings=bucket_static.stagnation_warnings(2.6, 20.55, 20.0))
+    assert stability.classify(dbc).status == stability.FLAGGED
+
+
+def test_the_shipped_bucket_matrices_cover_the_issue_axes():
+    for name, dim in (("stability_bucket_rotating_2d.toml", 2), ("stability_bucket_rotating_3d.toml", 3)):
+        sweep = load_sweep(sweep_path(name))
+        assert sweep.case == "bucket-rotating" and sweep.fixed["dim"] == dim
+        phis = sorted({r.settings.get("phi", sweep.fixed["phi"]) for r in sweep.runs})
+        assert phis == [0.0, 0.47, 1.0]
+        assert {r.settings.get("walls") for r in sweep.runs} == {"adami", "dbc"}
+        assert max(r.settings.get("jet_speed", bucket_rotating.JET_SPEED) for r in sweep.runs) == 150.0
+    turning = load_sweep(sweep_path("stability_bucket_rotating_3d.toml")).runs  # rpm matters where the bucket turns
+    rpm = max(r.settings.get("jet_speed", 20.0) * 0.47 / (0.5 * r.settings.get("pitch_ratio", 20.0) * 0.037) * 30 / math.pi for r in turning)
+    assert rpm == pytest.approx(3032, rel=0.01)
+    for name, dim in (("stability_bucket_static_2d.toml", 2), ("stability_bucket_static_3d.toml", 3), ("stability_jet_plate_3d.toml", 3)):
+        sweep = load_sweep(sweep_path(name))
+        assert sweep.fixed["dim"] == dim and {r.settings.get("walls") for r in sweep.runs} == {"adami", "dbc"}
+        assert any("physics.dt_fixed" in r.settings for r in sweep.runs)
