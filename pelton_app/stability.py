@@ -67,7 +67,9 @@ so they need no re-run. Per case (:data:`TOLERANCES`):
       thick as the jet, :mod:`pelton_app.verify.bucket_static`): there the checks judge the run;
     * ``force``: the window-mean force along the jet within 10 % of the momentum theory
       M (1 - cos beta) with the measured outflow beta (measured 0.93-1.05);
-    * ``outflow``: a main outflow found in the exit gate, turned by 0-180 degrees;
+    * ``outflow``: in 3D within 10 degrees of the observed 142.4 (three times the observation's
+      +-3; Fluent, CFX and DualSPHysics lie within 3.4 of it); in 2D a main outflow found in the
+      exit gate, turned by 0-180 degrees;
     * ``pressure``: the largest window-mean centreline wall pressure at most 1.2 times the jet's
       stagnation pressure, the bound of a steady flow (Bernoulli); the case warns beyond it
       (:func:`pelton_app.verify.bucket_static.stagnation_warnings`: DBC's repulsion).
@@ -83,12 +85,15 @@ so they need no re-run. Per case (:data:`TOLERANCES`):
       is caught and the error is undefined: the checks judge the run;
     * ``efficiency`` in [-0.05, 4 phi (1 - phi)]: no bucket turns the relative flow further than
       back on itself (beta = 180 degrees), and a bucket under a jet takes no power from the
-      runner (at runaway at most 0.05 either way);
+      runner; at runaway (phi >= 1) at most 0.05: no power is taken from the jet, but a turning
+      3D bucket may brake (its outer half moves faster than the jet and meets it with its back:
+      measured eta = -0.23 at phi = 1, the runner's runaway lying below phi = 1);
     * ``torque balance``: the momentum-balance torque of the control volume within 5 % of the
       body torque (measured within 1.7 % over the 2D curves; at runaway, where the torque is
       near zero, relative to R rho Q Vj);
     * the case's ``warnings`` (:func:`pelton_app.verify.bucket_rotating.resolution_warnings`):
-      a film so thin that the water leaves at less than 0.6 of its relative speed.
+      a film so thin that the water leaves at less than 0.6 of its relative speed, or a single
+      3D bucket, whose passage catches the water its neighbours would shadow.
 
 Every case: a result that reports ``penetration_worst`` (the engine's count of fluid found
 inside walls under a ``penetration_allowance``, :attr:`sph.Solver.penetration_worst`) must
@@ -131,6 +136,8 @@ PRESSURE_MARGIN = 2.0
 """Allowed overshoot of the water hammer p_h (see the module docstring) [-]."""
 BUCKET_CP_RMS = 0.10
 """Largest RMS error of the 3D static bucket's Cp at Klemetsen's taps [-] (see the module docstring)."""
+OUTFLOW_TOLERANCE = 10.0
+"""Largest deviation of the 3D static bucket's outflow angle from the observed 142.4 degrees [deg]."""
 TORQUE_BALANCE = 0.05
 """Largest relative difference of the body and momentum-balance torques of a bucket run [-]."""
 
@@ -415,9 +422,13 @@ def bucket_rotating_checks(result, settings):
     """Checks of a finished ``bucket-rotating`` run (see the module docstring)."""
     phi = float(result["phi"])
     eta = _number(result.get("efficiency"))
-    bound = 4.0 * phi * (1.0 - phi)
-    checks = [Check("efficiency", eta, f"in [-0.05, {max(bound, 0.05):.3g}]", eta is not None and -0.05 <= eta <= max(bound, 0.05),
-                    "hydraulic efficiency T omega / (rho Q Vj^3 / 2) [-]; at most Euler's 4 phi (1 - phi) of a 180-degree turn, at most 0.05 at runaway")]
+    if phi < 1.0:
+        bound = 4.0 * phi * (1.0 - phi)
+        checks = [Check("efficiency", eta, f"in [-0.05, {max(bound, 0.05):.3g}]", eta is not None and -0.05 <= eta <= max(bound, 0.05),
+                        "hydraulic efficiency T omega / (rho Q Vj^3 / 2) [-]; at most Euler's 4 phi (1 - phi) of a 180-degree turn")]
+    else:
+        checks = [Check("efficiency", eta, "<= 0.05", eta is not None and eta <= 0.05,
+                        "hydraulic efficiency [-] at runaway: no power taken from the jet (a turning bucket's outer half overtakes the jet and brakes)")]
     if phi < 1.0:
         difference = _number(result.get("torque_balance_difference"))
         checks.append(Check("torque balance", difference, f"|.| <= {TORQUE_BALANCE:g}", difference is not None and abs(difference) <= TORQUE_BALANCE,
@@ -436,6 +447,18 @@ def bucket_static_error_limit(result):
     return BUCKET_CP_RMS if int(result["dim"]) == 3 else None
 
 
+def outflow_check(beta, dim):
+    """The static bucket's outflow angle: in 3D within :data:`OUTFLOW_TOLERANCE` of the observed
+    142.4 degrees, in 2D (the section is not the measured bucket) a main outflow turned by 0-180 degrees."""
+    from pelton_app.verify.bucket_static import MEASURED_OUTFLOW
+
+    if dim == 3:
+        deviation = None if beta is None else beta - MEASURED_OUTFLOW[0]
+        return Check("outflow", deviation, f"|.| <= {OUTFLOW_TOLERANCE:g} deg", deviation is not None and abs(deviation) <= OUTFLOW_TOLERANCE,
+                     "outflow angle - the observed 142.4 deg [deg]")
+    return Check("outflow", beta, "in (0, 180]", beta is not None and 0.0 < beta <= 180.0, "deflection of the main outflow from the jet [deg]")
+
+
 def bucket_static_checks(result, settings):
     """Checks of a finished ``bucket-static`` run (see the module docstring)."""
     from pelton_app.verify.bucket_static import STAGNATION_MARGIN
@@ -444,7 +467,7 @@ def bucket_static_checks(result, settings):
     cp_max, bound = _number(result.get("cp_max")), float(result["cp_stagnation"])
     return [
         Check("force", force, "within 10 % of 1", force is not None and abs(force - 1.0) <= 0.10, "window-mean force along the jet / M (1 - cos beta) [-]"),
-        Check("outflow", beta, "in (0, 180]", beta is not None and 0.0 < beta <= 180.0, "deflection of the main outflow from the jet [deg]"),
+        outflow_check(beta, int(result["dim"])),
         Check("pressure", None if cp_max is None else cp_max / bound, f"<= {STAGNATION_MARGIN:g}", cp_max is not None and cp_max <= STAGNATION_MARGIN * bound,
               "largest window-mean centreline wall pressure / the jet's stagnation pressure [-]"),
     ]

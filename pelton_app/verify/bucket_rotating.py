@@ -126,7 +126,7 @@ REFERENCE = "Euler turbine equation (Furnes 2013, NTNU MSc thesis, §3.1, eq. 3.
 SUMMARY = "buckets on the pitch circle under a jet (2D moving section, 3D rotating bucket): torque, power, efficiency vs Euler, two torque estimates"
 
 
-def resolution_warnings(relative_speed_ratio, dj_over_dp):
+def resolution_warnings(relative_speed_ratio, dj_over_dp, dim=2, sector=1):
     """Why a finished run's torque cannot be trusted, in words (empty if it can).
 
     Parameters
@@ -136,6 +136,10 @@ def resolution_warnings(relative_speed_ratio, dj_over_dp):
         where no water is caught).
     dj_over_dp : float
         Particles across the jet [-].
+    dim, sector : int, optional
+        Space dimension and buckets simulated: a single 3D bucket catches, over its passage, the
+        water its neighbours would have shadowed (measured η = 0.83 at φ = 0.47 against Euler's
+        0.55), so its torque is not the runner's (the case ``runner`` simulates a sector).
 
     Examples
     --------
@@ -143,10 +147,16 @@ def resolution_warnings(relative_speed_ratio, dj_over_dp):
     []
     >>> resolution_warnings(0.24, 8.0)[0][:58]
     'film under-resolved: the water leaves the bucket at w2/w1 '
+    >>> resolution_warnings(0.84, 20.0, dim=3)[0][:48]
+    'single bucket: with no neighbours to shadow it, '
     """
+    said = []
+    if dim == 3 and sector < 2:
+        said.append("single bucket: with no neighbours to shadow it, it catches more of the jet over its passage than a runner's bucket does, "
+                    "so its torque overstates the runner's (simulate a sector: sector >= 3, the case runner)")
     if relative_speed_ratio is None or not math.isfinite(relative_speed_ratio) or relative_speed_ratio >= RELATIVE_SPEED_FLOOR:
-        return []
-    return [f"film under-resolved: the water leaves the bucket at w2/w1 = {relative_speed_ratio:.2f} of its relative speed (a bucket keeps 0.8-0.98; "
+        return said
+    return said + [f"film under-resolved: the water leaves the bucket at w2/w1 = {relative_speed_ratio:.2f} of its relative speed (a bucket keeps 0.8-0.98; "
             f"below {RELATIVE_SPEED_FLOOR:g} the film is too few particles thick at d_j/dp = {dj_over_dp:.3g}): refine dp"]
 
 
@@ -544,7 +554,7 @@ def _summarise(solver, series, inputs, layout, b, profile, device):
             "outflow_angle_deg": json_number(beta), "relative_speed_ratio": json_number(relative_speed) if relative_speed is not None else None,
             "euler_efficiency": json_number(theory), "euler_efficiency_design": theory_design, "design_exit_angle_deg": b.exit_angle,
             "fluid_particles": int(np.count_nonzero(final.fluid)), "removed": solver.removed, "penetration_worst": solver.penetration_worst,
-            "warnings": resolution_warnings(relative_speed, d / inputs["dp"]), "torque_history": history, "curves": curves,
+            "warnings": resolution_warnings(relative_speed, d / inputs["dp"], dim, inputs["sector"]), "torque_history": history, "curves": curves,
         },
     )
 

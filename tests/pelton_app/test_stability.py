@@ -216,9 +216,11 @@ def test_rotating_bucket_is_judged_at_its_operating_point():
     # more power than a 180-degree turn can give
     assert stability.classify(_rotating(0.47, efficiency=1.01)).reason.startswith("efficiency = 1.01")
     assert stability.classify(_rotating(0.47, torque_balance_difference=-0.08)).reason == "torque balance = -0.08 (|.| <= 0.05)"
-    # runaway: no error, the torques compared on the jet's scale R rho Q Vj = 0.37 m * 740 N
+    # runaway: no error, no power taken (braking allowed), the torques compared on the jet's scale R rho Q Vj = 0.37 m * 740 N
     runaway = _rotating(1.0, error=None, efficiency=0.01, torque_body_nm=5.0, torque_balance_nm=9.0)
     assert stability.classify(runaway).status == stability.WITHIN
+    assert stability.classify(_rotating(1.0, error=None, efficiency=-0.23, torque_body_nm=-2.7, torque_balance_nm=-2.72)).status == stability.WITHIN
+    assert stability.classify(_rotating(1.0, error=None, efficiency=0.2, torque_body_nm=5.0, torque_balance_nm=5.0)).reason == "efficiency = 0.2 (<= 0.05)"
     runaway["result"]["torque_balance_nm"] = 5.0 + 0.06 * 0.37 * 740.0
     assert stability.classify(runaway).reason.startswith("torque balance = 0.06")
     # an under-resolved film the case reports itself
@@ -232,8 +234,9 @@ def _static(dim, **result):
 
 
 def test_static_bucket_is_judged_by_momentum_pressure_bound_and_in_3d_by_the_taps():
-    assert stability.classify(_static(3)).status == stability.WITHIN
-    assert stability.classify(_static(3, error=0.15)).reason == "error = 0.15 (<= 0.1)"
+    assert stability.classify(_static(3)).reason == "outflow = -76.4 (|.| <= 10 deg)"  # most water over the open ends
+    assert stability.classify(_static(3, outflow_angle_deg=139.0)).status == stability.WITHIN
+    assert stability.classify(_static(3, error=0.15, outflow_angle_deg=139.0)).reason == "error = 0.15 (<= 0.1)"
     assert stability.classify(_static(2, error=0.15)).status == stability.WITHIN  # the section is not the measured bucket
     assert stability.classify(_static(2, force_ratio=1.2)).reason == "force = 1.2 (within 10 % of 1)"
     assert stability.classify(_static(2, outflow_angle_deg=None)).reason == "outflow = n/a (in (0, 180])"
@@ -247,7 +250,7 @@ def test_the_shipped_bucket_matrices_cover_the_issue_axes():
         sweep = load_sweep(sweep_path(name))
         assert sweep.case == "bucket-rotating" and sweep.fixed["dim"] == dim
         phis = sorted({r.settings.get("phi", sweep.fixed["phi"]) for r in sweep.runs})
-        assert phis == [0.0, 0.47, 1.0]
+        assert phis == ([0.0, 0.47, 1.0] if dim == 2 else [0.47, 1.0])  # held still in 3D: the static bucket's matrix
         assert {r.settings.get("walls") for r in sweep.runs} == {"adami", "dbc"}
         assert max(r.settings.get("jet_speed", bucket_rotating.JET_SPEED) for r in sweep.runs) == 150.0
     turning = load_sweep(sweep_path("stability_bucket_rotating_3d.toml")).runs  # rpm matters where the bucket turns
