@@ -91,7 +91,7 @@ so they need no re-run. Per case (:data:`TOLERANCES`):
     * ``torque balance``: the momentum-balance torque of the control volume within 5 % of the
       body torque (measured within 1.7 % over the 2D curves; at runaway, where the torque is
       near zero, relative to R rho Q Vj);
-    * the case's ``warnings`` (:func:`pelton_app.verify.bucket_rotating.resolution_warnings`):
+    * the case's ``warnings`` (:func:`pelton_app.verify.bucket_rotating.torque_warnings`):
       a film so thin that the water leaves at less than 0.6 of its relative speed, or a single
       3D bucket, whose passage catches the water its neighbours would shadow.
 
@@ -424,22 +424,23 @@ def bucket_rotating_checks(result, settings):
     eta = _number(result.get("efficiency"))
     if phi < 1.0:
         bound = 4.0 * phi * (1.0 - phi)
-        checks = [Check("efficiency", eta, f"in [-0.05, {max(bound, 0.05):.3g}]", eta is not None and -0.05 <= eta <= max(bound, 0.05),
-                        "hydraulic efficiency T omega / (rho Q Vj^3 / 2) [-]; at most Euler's 4 phi (1 - phi) of a 180-degree turn")]
-    else:
-        checks = [Check("efficiency", eta, "<= 0.05", eta is not None and eta <= 0.05,
-                        "hydraulic efficiency [-] at runaway: no power taken from the jet (a turning bucket's outer half overtakes the jet and brakes)")]
-    if phi < 1.0:
         difference = _number(result.get("torque_balance_difference"))
-        checks.append(Check("torque balance", difference, f"|.| <= {TORQUE_BALANCE:g}", difference is not None and abs(difference) <= TORQUE_BALANCE,
-                            "(momentum-balance torque - body torque) / body torque [-]"))
-    else:
-        body, balance = _number(result.get("torque_body_nm")), _number(result.get("torque_balance_nm"))
-        scale = float(result["pitch_diameter_m"]) * float(result["jet_power_w"]) / float(result["jet_speed_m_s"]) ** 2  # R rho Q Vj
-        gap = None if body is None or balance is None else (balance - body) / scale
-        checks.append(Check("torque balance", gap, f"|.| <= {TORQUE_BALANCE:g}", gap is not None and abs(gap) <= TORQUE_BALANCE,
-                            "(momentum-balance torque - body torque) / (R M), M = rho Q Vj the jet's momentum flux [-]"))
-    return checks
+        return [
+            Check("efficiency", eta, f"in [-0.05, {max(bound, 0.05):.3g}]", eta is not None and -0.05 <= eta <= max(bound, 0.05),
+                  "hydraulic efficiency T omega / (rho Q Vj^3 / 2) [-]; at most Euler's 4 phi (1 - phi) of a 180-degree turn"),
+            Check("torque balance", difference, f"|.| <= {TORQUE_BALANCE:g}", difference is not None and abs(difference) <= TORQUE_BALANCE,
+                  "(momentum-balance torque - body torque) / body torque [-]"),
+        ]
+    # runaway: the torque is near zero, so the two torques are compared on the jet's scale
+    body, balance = _number(result.get("torque_body_nm")), _number(result.get("torque_balance_nm"))
+    scale = float(result["pitch_diameter_m"]) * float(result["jet_power_w"]) / float(result["jet_speed_m_s"]) ** 2  # R rho Q Vj
+    gap = None if body is None or balance is None else (balance - body) / scale
+    return [
+        Check("efficiency", eta, "<= 0.05", eta is not None and eta <= 0.05,
+              "hydraulic efficiency [-] at runaway: no power taken from the jet (a turning bucket's outer half overtakes the jet and brakes)"),
+        Check("torque balance", gap, f"|.| <= {TORQUE_BALANCE:g}", gap is not None and abs(gap) <= TORQUE_BALANCE,
+              "(momentum-balance torque - body torque) / (R M), M = rho Q Vj the jet's momentum flux [-]"),
+    ]
 
 
 def bucket_static_error_limit(result):
@@ -651,7 +652,7 @@ def plot_classes(sweep, rows, path):
     fig, axes = plt.subplots(1, len(names), figsize=(2.4 * len(names) + 1.2, 3.8), layout="constrained", squeeze=False, sharey=True)
     finite = [r["error"] for r in rows if _number(r.get("error")) is not None and r["error"] > 0]
     limit = tolerance(sweep.case).error
-    limit = limit if isinstance(limit, float) else None  # a tolerance that depends on the operating point is not drawn
+    limit = None if callable(limit) else limit  # a tolerance that depends on the operating point is not drawn
     top = max(finite + ([limit] if limit is not None else []) + [1e-3]) * 2.5
     for ax, name in zip(axes[0], names):
         points = panels[name] + shared

@@ -126,7 +126,7 @@ REFERENCE = "Euler turbine equation (Furnes 2013, NTNU MSc thesis, §3.1, eq. 3.
 SUMMARY = "buckets on the pitch circle under a jet (2D moving section, 3D rotating bucket): torque, power, efficiency vs Euler, two torque estimates"
 
 
-def resolution_warnings(relative_speed_ratio, dj_over_dp, dim=2, sector=1):
+def torque_warnings(relative_speed_ratio, dj_over_dp, dim=2, sector=1):
     """Why a finished run's torque cannot be trusted, in words (empty if it can).
 
     Parameters
@@ -143,11 +143,11 @@ def resolution_warnings(relative_speed_ratio, dj_over_dp, dim=2, sector=1):
 
     Examples
     --------
-    >>> resolution_warnings(0.84, 20.0)
+    >>> torque_warnings(0.84, 20.0)
     []
-    >>> resolution_warnings(0.24, 8.0)[0][:58]
+    >>> torque_warnings(0.24, 8.0)[0][:58]
     'film under-resolved: the water leaves the bucket at w2/w1 '
-    >>> resolution_warnings(0.84, 20.0, dim=3)[0][:48]
+    >>> torque_warnings(0.84, 20.0, dim=3)[0][:48]
     'single bucket: with no neighbours to shadow it, '
     """
     said = []
@@ -554,7 +554,7 @@ def _summarise(solver, series, inputs, layout, b, profile, device):
             "outflow_angle_deg": json_number(beta), "relative_speed_ratio": json_number(relative_speed) if relative_speed is not None else None,
             "euler_efficiency": json_number(theory), "euler_efficiency_design": theory_design, "design_exit_angle_deg": b.exit_angle,
             "fluid_particles": int(np.count_nonzero(final.fluid)), "removed": solver.removed, "penetration_worst": solver.penetration_worst,
-            "warnings": resolution_warnings(relative_speed, d / inputs["dp"], dim, inputs["sector"]), "torque_history": history, "curves": curves,
+            "warnings": torque_warnings(relative_speed, d / inputs["dp"], dim, inputs["sector"]), "torque_history": history, "curves": curves,
         },
     )
 

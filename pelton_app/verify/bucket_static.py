@@ -305,6 +305,15 @@ def _film(f, probe, h, dim):
     return film_thickness(f, probe.stations, probe.normals, h, kinds=(-1, 0), max_thickness=1.5 * DIAMETER)
 
 
+def stagnation_cp(core_speed, jet_speed):
+    """The jet's stagnation pressure ½ ρ V_max² over ρ U0², the bound of a steady flow's pressure [-].
+
+    >>> round(stagnation_cp(20.55, 20.0), 4)
+    0.5279
+    """
+    return 0.5 * (core_speed / jet_speed) ** 2
+
+
 def stagnation_warnings(cp_max, core_speed, jet_speed):
     """Why the wall pressure of a finished run cannot be trusted, in words (empty if it can).
 
@@ -322,7 +331,7 @@ def stagnation_warnings(cp_max, core_speed, jet_speed):
     >>> stagnation_warnings(2.6, 20.55, 20.0)[0].split(":")[0]
     "wall pressure not the water's"
     """
-    bound = 0.5 * (core_speed / jet_speed) ** 2
+    bound = stagnation_cp(core_speed, jet_speed)
     if not math.isfinite(cp_max) or cp_max <= STAGNATION_MARGIN * bound:
         return []
     return [f"wall pressure not the water's: the centreline reads Cp = {cp_max:.3g}, {cp_max / bound:.2g} times the jet's stagnation pressure "
@@ -409,7 +418,7 @@ def _summarise(solver, series, inputs, probe, inlet_profile, device):
             "removed": solver.removed,
             "penetration_worst": solver.penetration_worst,
             "cp_max": json_number(cp_max),
-            "cp_stagnation": 0.5 * (core_speed / u0) ** 2,
+            "cp_stagnation": stagnation_cp(core_speed, u0),
             "warnings": stagnation_warnings(cp_max, core_speed, u0),
             "curves": curves,
         },
