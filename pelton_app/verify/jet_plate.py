@@ -168,6 +168,41 @@ def near_wall_warnings(probe_mean, wall_mean):
     return []
 
 
+VELOCITY_NOISE_TOLERANCE = 0.07
+"""Largest velocity noise of the fluid at the end of a 3D run, in U0 [-]: the RMS of the
+particles' velocities about the linear fit of their neighbours' (:func:`analysis.noise.velocity_noise`).
+Measured at d/dp = 10 over tU/L = 20-40: 0.038 U0 with alpha = 0.1 (error 0.045), 0.050 with
+alpha = 0.02 (0.138), 0.092 with alpha = 0 (0.159: the stagnation pressure 16 % low, scatter 0.08,
+nothing else in the run out of bounds). Without artificial viscosity the only dissipation is
+delta-SPH's in the continuity equation, and the particles' acoustic noise goes undamped (Monaghan
+1992; Antuono et al. 2010 keep an artificial viscosity beside their density diffusion for
+it); the bound lies between the damped and the undamped runs. In 3D only, where it was measured
+(the 2D section's alpha = 0 run was within tolerance, error 0.12)."""
+
+
+def noise_warnings(noise_over_u0, dim):
+    """Why a finished run's pressure is noise-dominated, in words (empty if it is not).
+
+    Parameters
+    ----------
+    noise_over_u0 : float
+        Velocity noise of the fluid over U0 (NaN if it could not be measured) [-].
+    dim : {2, 3}
+        Space dimension (the bound applies in 3D).
+
+    Examples
+    --------
+    >>> noise_warnings(0.04, 3)
+    []
+    >>> noise_warnings(0.09, 3)[0][:53]
+    'velocity noise 0.09 U0 exceeds 0.07 U0: the particles'
+    """
+    if dim != 3 or not np.isfinite(noise_over_u0) or noise_over_u0 <= VELOCITY_NOISE_TOLERANCE:
+        return []
+    return [f"velocity noise {noise_over_u0:.2g} U0 exceeds {VELOCITY_NOISE_TOLERANCE:g} U0: the particles' velocities scatter about the flow "
+            "their neighbours carry, undamped acoustic noise (raise alpha); the stagnation pressure of such a run reads low"]
+
+
 def reference_profile(r_over_d, dim):
     """Wall pressure P_w / P_s of a jet normal to an infinite plate (see the module docstring).
 
@@ -357,6 +392,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
         For an unusable dp, dim, wall condition, device, alpha, c0_factor, jet speed, output
         interval or a t_end before the window.
     """
+    from analysis.noise import velocity_noise
     from analysis.probes import interpolate
     from sph.inlets import volume_flow
 
@@ -426,6 +462,8 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
         count = int(series.column("penetrating")[reached[0]]) if len(reached) else None
         fluid = int(series.column("fluid_particles")[reached[0]]) if len(reached) else None
         final = solver.fields()
+        noise = velocity_noise(final.position[final.fluid], final.velocity[final.fluid], h, dim).rms / U
+        warnings += noise_warnings(noise, dim)
         r_label = "x/d" if dim == 2 else "r/d"
         profile = curve(
             "wall_pressure_profile", f"Window-mean wall pressure against {r_label} (tU/L = {WINDOW[0]:g}-{WINDOW[1]:g})", f"{r_label} [-]", "P_w/P_s [-]",
@@ -449,6 +487,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
                 "wall_error": wall_error,
                 "wall_scatter": wall_scatter,
                 "wall_mean_ratio": wall_mean,
+                "velocity_noise": json_number(noise),
                 "warnings": warnings,
                 "force_ratio": float(force / momentum),
                 "penetrating": count,
@@ -500,7 +539,9 @@ def run(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_facto
         "p_wall_rhoU2"}``: p / (rho U0^2) of the probe and of the wall at every write instant,
         None where the probe is empty), ``profile`` (``{"r_d", "Pw_Ps", "Pw_Ps_reference"}``:
         the window-mean surface-layer wall pressure over 1/2 rho U0^2 in bins of r/d) and
-        ``curves`` (that profile against the reference).
+        ``curves`` (that profile against the reference), ``velocity_noise`` (of the fluid at the
+        end, over U0, :func:`analysis.noise.velocity_noise`) and ``warnings``
+        (:func:`near_wall_warnings`, :func:`noise_warnings`).
 
     Raises
     ------
