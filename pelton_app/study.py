@@ -484,7 +484,7 @@ def gpu_worker_specs(devices, per_device=1, threads=1):
     for device in devices:
         for k in range(per_device):
             name = f"gpu-{device}" if per_device == 1 else f"gpu-{device}-{k}"
-            options = {"nthreads": threads, "resources": {GPU_RESOURCE: 1}, "env": {PIN_VARIABLE: str(device)}, "host": "127.0.0.1", "silence_logs": logging.ERROR}
+            options = {"nthreads": threads, "resources": {GPU_RESOURCE: 1}, "env": {PIN_VARIABLE: str(device)}, "host": "127.0.0.1", "silence_logs": logging.CRITICAL}
             specs[name] = {"cls": Nanny, "options": options}
     return specs
 
@@ -509,7 +509,7 @@ def gpu_cluster(devices, per_device=1, threads=1):
     from distributed import Scheduler, SpecCluster
 
     scheduler = {"cls": Scheduler, "options": {"dashboard_address": None, "host": "127.0.0.1"}}
-    return SpecCluster(workers=gpu_worker_specs(devices, per_device, threads), scheduler=scheduler, silence_logs=logging.ERROR)
+    return SpecCluster(workers=gpu_worker_specs(devices, per_device, threads), scheduler=scheduler, silence_logs=logging.CRITICAL)
 
 
 def gpu_resources(client):

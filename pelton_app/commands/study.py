@@ -185,7 +185,7 @@ class dask_client:
             self.client = Client(self.cluster)
             return self.client
         if self.scheduler is None:
-            self.cluster = LocalCluster(n_workers=self.plan["n_workers"], threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR)
+            self.cluster = LocalCluster(n_workers=self.plan["n_workers"], threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.CRITICAL)
             self.client = Client(self.cluster)
             return self.client
         try:
