@@ -130,6 +130,7 @@ CLASSES = (WITHIN, STOPPED, FLAGGED, SILENT, ERROR)
 CSV_FILE = "stability.csv"
 MD_FILE = "stability.md"
 PNG_FILE = "stability.png"
+HTML_FILE = "stability.html"
 COLOURS = {WITHIN: "tab:green", STOPPED: "tab:orange", FLAGGED: "tab:purple", SILENT: "tab:red", ERROR: "tab:gray"}
 """Colour of each class in the picture."""
 PRESSURE_MARGIN = 2.0
@@ -703,7 +704,7 @@ def _sort_key(label):
 
 
 def write_outputs(sweep, out):
-    """Classify the stored runs of ``sweep`` in ``out`` and write the CSV, Markdown and PNG.
+    """Classify the stored runs of ``sweep`` in ``out`` and write the CSV, Markdown, PNG and HTML report.
 
     Returns
     -------
@@ -713,4 +714,7 @@ def write_outputs(sweep, out):
     rows = classify_study(sweep, out)
     write_tables(sweep, rows, out)
     plot_classes(sweep, rows, Path(out) / PNG_FILE)
+    from reports.html import write_stability_report
+
+    write_stability_report(sweep.name, sweep.case, sweep.description, counts(rows), rows, Path(out) / PNG_FILE, Path(out) / HTML_FILE)
     return rows

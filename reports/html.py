@@ -273,14 +273,19 @@ def _convergence_rows(rows) -> dict:
                                          for row in rows]}
 
 
-def render_html(context: Mapping) -> str:
-    """The report page from :func:`report_context`'s variables (template ``report.html.j2``)."""
+def _template(name: str):
+    """The jinja2 template ``name`` of ``reports/templates`` (autoescaped, undefined names refused)."""
     import jinja2
 
     env = jinja2.Environment(loader=jinja2.PackageLoader("reports", "templates"),
                              autoescape=jinja2.select_autoescape(["html", "j2"]),
                              undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True)
-    return env.get_template("report.html.j2").render(**context)
+    return env.get_template(name)
+
+
+def render_html(context: Mapping) -> str:
+    """The report page from :func:`report_context`'s variables (template ``report.html.j2``)."""
+    return _template("report.html.j2").render(**context)
 
 
 def run_context(run_dir: str | os.PathLike, render: bool = True) -> dict:
@@ -369,3 +374,41 @@ def _write_text(path: Path, text: str) -> Path:
     os.replace(part, path)
     return path
 
+
+
+def write_stability_report(title: str, case: str, description: str, tally: Mapping, rows, picture: str | os.PathLike | None,
+                           path: str | os.PathLike) -> Path:
+    """Write the self-contained report page of a stability matrix (template ``stability.html.j2``).
+
+    Parameters
+    ----------
+    title, case, description : str
+        The study's name, case and description.
+    tally : mapping of str to int
+        Runs per class, in the order to show.
+    rows : sequence of mapping
+        One per run: ``varied``, ``class``, ``reason`` and optionally ``error`` [-], ``steps``,
+        ``wall_s`` or ``elapsed_s`` [s] (as :func:`pelton_app.stability.classify_study` gives).
+    picture : path-like or None
+        PNG of the classes over the parameter space, embedded in the page.
+    path : str or path-like
+        The HTML file.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+    """
+    def wall(r):
+        value = r.get("wall_s") if _number(r.get("wall_s")) else r.get("elapsed_s")
+        return value if _number(value) else None
+
+    shown = [{"varied": r["varied"], "cls": r["class"], "reason": r["reason"],
+              "error": format_number(r["error"]) if _number(r.get("error")) else "—",
+              "steps": r.get("steps") or "—", "wall": "—" if wall(r) is None else f"{wall(r):.1f}"} for r in rows]
+    run_time = sum(wall(r) or 0.0 for r in rows)
+    page = _template("stability.html.j2").render(
+        title=title, case=case, description=description, tally=list(tally.items()), rows=shown, run_time=f"{run_time:.0f}",
+        picture=data_uri(Path(picture).read_bytes(), "image/png") if picture is not None and Path(picture).exists() else None,
+        generated_by=_version(), generated_at=datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"))
+    return _write_text(Path(path), page)

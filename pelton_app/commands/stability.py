@@ -4,7 +4,7 @@
 ``stability.toml``; a LocalCluster of ``--workers`` one-thread processes, one pinned worker per
 GPU with ``--gpus``, or ``--scheduler ADDRESS``), skipping the runs already stored, then classifies each stored run
 (:mod:`pelton_app.stability`: within tolerance, stopped with a named cause, silent failure, or
-error), writes ``stability.csv``, ``stability.md`` and ``stability.png`` next to the study's
+error), writes ``stability.csv``, ``stability.md``, ``stability.png`` and ``stability.html`` next to the study's
 ``runs.jsonl`` in ``--out`` (default ``studies/NAME``) and prints the count of each class.
 Exit code 0 when the study completed, whatever its classes; a bad sweep file or option, or a
 case without stability tolerances, one ``error:`` line and exit code 2; an unreachable scheduler
@@ -39,11 +39,11 @@ def stability(
 
     Each run is within tolerance (its case's reference met), stopped with a named cause (the
     engine's health checks, with time and place) or a silent failure (finished, but wrong or
-    non-physical); stability.csv, stability.md and stability.png are written to the output
-    directory.
+    non-physical); stability.csv, stability.md, stability.png and the report stability.html are
+    written to the output directory.
     """
     from pelton_app.commands.study import _fail, _positive_int, _progress, cluster_plan, dask_client, run_resources, sweep_path
-    from pelton_app.stability import CSV_FILE, MD_FILE, PNG_FILE, StabilityInputError, counts, tolerance, write_outputs
+    from pelton_app.stability import CSV_FILE, HTML_FILE, MD_FILE, PNG_FILE, StabilityInputError, counts, tolerance, write_outputs
     from pelton_app.study import RESULTS_FILE, StudyInputError, load_sweep, pending_runs, run_study
 
     max_runs = None if limit is None else _positive_int("--limit", limit)
@@ -72,4 +72,4 @@ def stability(
     rows = write_outputs(sweep, out_dir)
     tally = ", ".join(f"{n} {name}" for name, n in counts(rows).items())
     typer.echo(f"stability {sweep.name}: {len(rows)} of {len(sweep.runs)} runs classified: {tally}")
-    typer.echo(f"tables {out_dir / CSV_FILE}, {out_dir / MD_FILE}; picture {out_dir / PNG_FILE}")
+    typer.echo(f"tables {out_dir / CSV_FILE}, {out_dir / MD_FILE}; picture {out_dir / PNG_FILE}; report {out_dir / HTML_FILE}")

@@ -183,6 +183,9 @@ def test_command_runs_classifies_and_resumes_a_two_run_sweep(tmp_path, app):
     markdown = (out / stability.MD_FILE).read_text()
     assert "| stopped | 1 |" in markdown and "| c0_factor=2.0 | stopped |" in markdown
     assert (out / stability.PNG_FILE).stat().st_size > 10_000
+    page = (out / stability.HTML_FILE).read_text()
+    assert "<td>stopped</td><td>1</td>" in page and "<td>c0_factor=2.0</td><td>stopped</td>" in page
+    assert 'src="data:image/png;base64,' in page  # the picture travels with the page
     assert len((out / "runs.jsonl").read_text().splitlines()) == 2
 
     again = CliRunner().invoke(app, ["stability", str(path), "--out", str(out)])
