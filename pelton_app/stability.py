@@ -592,6 +592,20 @@ def counts(rows):
     return {name: sum(r["class"] == name for r in rows) for name in CLASSES}
 
 
+def run_time(row):
+    """A classified run's time [s]: its ``wall_s``, else the worker's ``elapsed_s`` (None if neither)."""
+    wall = row.get("wall_s") if _number(row.get("wall_s")) is not None else row.get("elapsed_s")
+    return _number(wall)
+
+
+def shown_rows(rows):
+    """The classified rows as the tables show them: ``varied``, ``class``, ``error``, ``steps``,
+    ``run_time`` (text, "—" where missing) and ``reason``."""
+    return [{"varied": r["varied"], "class": r["class"], "reason": r["reason"],
+             "error": "—" if _number(r.get("error")) is None else f"{r['error']:.4f}",
+             "steps": r.get("steps") or "—", "run_time": "—" if run_time(r) is None else f"{run_time(r):.1f}"} for r in rows]
+
+
 def write_tables(sweep, rows, out):
     """Write ``stability.csv`` and ``stability.md`` (counts, then one line per run) to ``out``."""
     out = Path(out)
@@ -609,10 +623,7 @@ def write_tables(sweep, rows, out):
     lines = [f"# Stability matrix: {sweep.name} ({sweep.case})", "", sweep.description, "",
              "| class | runs |", "| --- | --- |", *[f"| {name} | {tally[name]} |" for name in CLASSES], "",
              "| varied (about the base) | class | error | steps | run time [s] | why |", "| --- | --- | --- | --- | --- | --- |"]
-    for r in rows:
-        error = "—" if _number(r.get("error")) is None else f"{r['error']:.4f}"
-        wall = r.get("wall_s") if _number(r.get("wall_s")) is not None else r.get("elapsed_s")
-        lines.append(f"| {r['varied']} | {r['class']} | {error} | {r.get('steps') or '—'} | {'—' if _number(wall) is None else f'{wall:.1f}'} | {r['reason']} |")
+    lines += [f"| {r['varied']} | {r['class']} | {r['error']} | {r['steps']} | {r['run_time']} | {r['reason']} |" for r in shown_rows(rows)]
     (out / MD_FILE).write_text("\n".join(lines) + "\n")
 
 
@@ -716,5 +727,6 @@ def write_outputs(sweep, out):
     plot_classes(sweep, rows, Path(out) / PNG_FILE)
     from reports.html import write_stability_report
 
-    write_stability_report(sweep.name, sweep.case, sweep.description, counts(rows), rows, Path(out) / PNG_FILE, Path(out) / HTML_FILE)
+    total = sum(run_time(r) or 0.0 for r in rows)
+    write_stability_report(sweep.name, sweep.case, sweep.description, counts(rows), shown_rows(rows), total, Path(out) / PNG_FILE, Path(out) / HTML_FILE)
     return rows

@@ -376,7 +376,7 @@ def _write_text(path: Path, text: str) -> Path:
 
 
 
-def write_stability_report(title: str, case: str, description: str, tally: Mapping, rows, picture: str | os.PathLike | None,
+def write_stability_report(title: str, case: str, description: str, tally: Mapping, rows, run_time: float, picture: str | os.PathLike | None,
                            path: str | os.PathLike) -> Path:
     """Write the self-contained report page of a stability matrix (template ``stability.html.j2``).
 
@@ -387,8 +387,10 @@ def write_stability_report(title: str, case: str, description: str, tally: Mappi
     tally : mapping of str to int
         Runs per class, in the order to show.
     rows : sequence of mapping
-        One per run: ``varied``, ``class``, ``reason`` and optionally ``error`` [-], ``steps``,
-        ``wall_s`` or ``elapsed_s`` [s] (as :func:`pelton_app.stability.classify_study` gives).
+        One per run, as shown (:func:`pelton_app.stability.shown_rows`): ``varied``, ``class``,
+        ``error``, ``steps``, ``run_time`` and ``reason``.
+    run_time : float
+        The runs' time together [s].
     picture : path-like or None
         PNG of the classes over the parameter space, embedded in the page.
     path : str or path-like
@@ -399,16 +401,8 @@ def write_stability_report(title: str, case: str, description: str, tally: Mappi
     pathlib.Path
         The file written.
     """
-    def wall(r):
-        value = r.get("wall_s") if _number(r.get("wall_s")) else r.get("elapsed_s")
-        return value if _number(value) else None
-
-    shown = [{"varied": r["varied"], "cls": r["class"], "reason": r["reason"],
-              "error": format_number(r["error"]) if _number(r.get("error")) else "—",
-              "steps": r.get("steps") or "—", "wall": "—" if wall(r) is None else f"{wall(r):.1f}"} for r in rows]
-    run_time = sum(wall(r) or 0.0 for r in rows)
     page = _template("stability.html.j2").render(
-        title=title, case=case, description=description, tally=list(tally.items()), rows=shown, run_time=f"{run_time:.0f}",
+        title=title, case=case, description=description, tally=list(tally.items()), rows=rows, run_time=f"{run_time:.0f}",
         picture=data_uri(Path(picture).read_bytes(), "image/png") if picture is not None and Path(picture).exists() else None,
         generated_by=_version(), generated_at=datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"))
     return _write_text(Path(path), page)
