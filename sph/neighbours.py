@@ -110,8 +110,10 @@ def assign_cells(
 
 
 @wp.kernel
-def find_cell_starts(keys: wp.array(dtype=int), n: int, n_keys: int, cell_start: wp.array(dtype=int)):
-    """cell_start[k] = first sorted index with key >= k, for k in [0, n_keys]."""
+def fill_cell_starts(keys: wp.array(dtype=int), n: int, n_keys: int, cell_start: wp.array(dtype=int)):
+    """cell_start[k] = first sorted index with key >= k, for k in [0, n_keys], one thread per
+    particle: each writes the keys from its predecessor's (exclusive) to its own, so the
+    empty cells of a gap fall to the particle after it — O(n + n_keys) in all, the CPU's way."""
     i = wp.tid()
     k = wp.min(keys[i], n_keys)
     prev = int(-1)
@@ -122,6 +124,22 @@ def find_cell_starts(keys: wp.array(dtype=int), n: int, n_keys: int, cell_start:
     if i == n - 1:
         for c in range(k + 1, n_keys + 1):
             cell_start[c] = n
+
+
+@wp.kernel
+def search_cell_starts(keys: wp.array(dtype=int), n: int, cell_start: wp.array(dtype=int)):
+    """cell_start[k] = first sorted index with key >= k, one thread per key: a binary search of
+    the sorted keys (log2 n reads), the GPU's way — no thread loops over a gap of empty cells."""
+    c = wp.tid()
+    lo = int(0)
+    hi = n
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if keys[mid] < c:
+            lo = mid + 1
+        else:
+            hi = mid
+    cell_start[c] = lo
 
 
 @wp.kernel
@@ -147,7 +165,7 @@ class CellList:
     def __init__(self, grid: CellGrid, capacity: int, device):
         self.grid = grid
         self.n = capacity
-        self.device = device
+        self.device = wp.get_device(device)
         self.keys = wp.zeros(2 * capacity, dtype=int, device=device)
         self.order = wp.zeros(2 * capacity, dtype=int, device=device)
         self.cell_start = wp.zeros(2 * grid.n_cells + 1, dtype=int, device=device)
@@ -177,4 +195,16 @@ class CellList:
             tmp = self._scratch_like(a)
             wp.launch(gather, self.n, inputs=[a, self.order], outputs=[tmp], device=self.device)
             wp.copy(a, tmp, count=self.n)
-        wp.launch(find_cell_starts, self.n, inputs=[self.keys, self.n, 2 * g.n_cells], outputs=[self.cell_start], device=self.device)
+        self._find_cell_starts(2 * g.n_cells)
+
+    def _find_cell_starts(self, n_keys: int) -> None:
+        """cell_start[k] for k in [0, n_keys] from the sorted keys (the sentinel of removed
+        particles is n_keys). On a GPU one thread per key searches the sorted keys; filling
+        each gap of empty cells from the particle after it (the CPU's single-pass way) put a
+        serial loop of up to ``n_keys`` cells on one GPU thread: 5 ms of an 8.8 ms step on an
+        H100 (3D runner sector, 70 k particles in 0.5 M cells). A histogram and prefix scan
+        would do too, but Warp's scan allocates and cannot run inside the captured step loop."""
+        if self.device.is_cuda:
+            wp.launch(search_cell_starts, n_keys + 1, inputs=[self.keys, self.n], outputs=[self.cell_start], device=self.device)
+        else:
+            wp.launch(fill_cell_starts, self.n, inputs=[self.keys, self.n, n_keys], outputs=[self.cell_start], device=self.device)

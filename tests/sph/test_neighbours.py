@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import warp as wp
 
-from sph.neighbours import FLUID, CellGrid, CellList
+from sph.neighbours import FLUID, CellGrid, CellList, search_cell_starts
 from sph.scheme import n_rows, neighbour_row
 
 
@@ -72,3 +72,31 @@ def test_particles_leaving_the_box_are_removed_and_counted():
     assert cells.removed.numpy()[0] == 1
     assert kind.numpy()[-1] == -2  # the removed particle sorts behind the live ones
     assert cells.cell_start.numpy()[-1] == 2
+
+
+def test_cell_starts_of_a_sparse_grid_are_the_sorted_keys_lower_bounds():
+    """A few particles in a grid of 10⁶ cells, some removed: cell_start[k] is the first sorted
+    index with key >= k for every k (numpy's searchsorted), the live count at the end — from the
+    CPU's gap fill and from the GPU's binary search alike (launched here on the CPU)."""
+    rng = np.random.default_rng(3)
+    n = 300
+    pts = np.concatenate([rng.uniform(0.0, 0.1, (n // 2, 3)), rng.uniform(0.9, 1.0, (n - n // 2, 3))])
+    pts[::17] = 5.0  # outside the box: removed
+    grid = CellGrid.covering((0, 0, 0), (1, 1, 1), 0.01, 3)
+    cells = CellList(grid, n, "cpu")
+    pos = wp.array(pts, dtype=wp.vec3d, device="cpu")
+    kind = wp.array(np.where(np.arange(n) % 2 == 0, 0, int(FLUID)).astype(np.int32), dtype=int, device="cpu")
+    kind_np = kind.numpy().copy()
+    kind_np[::17] = int(FLUID)  # only fluid may leave the box
+    kind = wp.array(kind_np, dtype=int, device="cpu")
+    hc = wp.zeros(5, dtype=int, device="cpu")
+    hf = wp.zeros(5, dtype=int, device="cpu")
+    cells.sort(pos, kind, [], hc, hf)
+    n_keys = 2 * grid.n_cells
+    keys = np.minimum(cells.keys.numpy()[:n], n_keys)
+    expected = np.searchsorted(keys, np.arange(n_keys + 1), side="left")
+    np.testing.assert_array_equal(cells.cell_start.numpy(), expected)
+    assert cells.cell_start.numpy()[-1] == n - len(pts[::17]) == n - cells.removed.numpy()[0]
+    searched = wp.zeros(n_keys + 1, dtype=int, device="cpu")
+    wp.launch(search_cell_starts, n_keys + 1, inputs=[cells.keys, n], outputs=[searched], device="cpu")
+    np.testing.assert_array_equal(searched.numpy(), expected)
