@@ -203,6 +203,39 @@ def noise_warnings(noise_over_u0, dim):
             "their neighbours carry, undamped acoustic noise (raise alpha); the stagnation pressure of such a run reads low"]
 
 
+def penetration_warnings(most, deepest_dp, when_tU_L):
+    """That fluid went below the plate surface during the run, in words (empty if none did).
+
+    The thesis counted DBC's leaks through the plate at tU/L = 2 (``penetrating``). A finer
+    Adami run leaks nothing but can have a few particles pushed past the surface, into the
+    outer half-spacing of the plate's first particle layer, by the impact's water hammer
+    (ρ U0 c0), and expelled again (3D, d/dp = 40, CPU: up to 104 of 119 k fluid particles from
+    tU/L = 1.6 to 2.3, at most 0.495 dp deep, none from 2.4 on): the run is not silently wrong,
+    but the user is told.
+
+    Parameters
+    ----------
+    most : int
+        Most fluid particles below the surface within the plate's extent at one write instant [-].
+    deepest_dp : float
+        Deepest of them over the run, in particle spacings [-].
+    when_tU_L : float
+        tU/L of the instant with the most [-].
+
+    Examples
+    --------
+    >>> penetration_warnings(0, 0.0, 2.0)
+    []
+    >>> penetration_warnings(68, 0.46, 1.9)[0][:68]
+    'fluid below the plate surface: 68 particles at tU/L = 1.9, up to 0.4'
+    """
+    if most <= 0:
+        return []
+    where = "past the plate's first particle layer (a leak)" if deepest_dp > 0.5 else "inside the outer half-spacing of the plate's first particle layer"
+    return [f"fluid below the plate surface: {most} particles at tU/L = {when_tU_L:.2g}, up to {deepest_dp:.2g} dp deep, {where}: "
+            "the wall is not a hard one under the impact"]
+
+
 def reference_profile(r_over_d, dim):
     """Wall pressure P_w / P_s of a jet normal to an infinite plate (see the module docstring).
 
@@ -345,6 +378,7 @@ COLUMNS = {
     "plate_force_N": "force of the water on the plate along the jet, mean over the last write interval [N]",
     "fluid_particles": "fluid particles in the domain [-]",
     "penetrating": "fluid particles below the plate surface, within its extent [-]",
+    "penetration_depth_dp": "deepest of them below the surface, in particle spacings (0 if none) [-]",
 }
 """Scalar columns of the time series (one row per write instant), with their units. Each row also
 holds the array ``surface_p_Ps``: the pressure of every surface-layer plate particle over 1/2 rho
@@ -435,6 +469,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
             "plate_force_N": -loads.mean_force("plate", max(t - output_every * time_unit, 0.0), t)[dim - 1] if len(loads.time) else np.nan,
             "fluid_particles": len(x),
             "penetrating": np.count_nonzero(over & (x[:, -1] < 0.0)),
+            "penetration_depth_dp": float(max(-x[over, -1].min(initial=0.0), 0.0) / dp),
             "surface_p_Ps": surface_p,
         }
 
@@ -464,6 +499,9 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
         final = solver.fields()
         noise = velocity_noise(final.position[final.fluid], final.velocity[final.fluid], h, dim).rms / U
         warnings += noise_warnings(noise, dim)
+        below = series.column("penetrating")
+        deepest = series.column("penetration_depth_dp")
+        warnings += penetration_warnings(int(below.max(initial=0)), float(deepest.max(initial=0.0)), float(t[np.argmax(below)]) if len(t) else math.nan)
         r_label = "x/d" if dim == 2 else "r/d"
         profile = curve(
             "wall_pressure_profile", f"Window-mean wall pressure against {r_label} (tU/L = {WINDOW[0]:g}-{WINDOW[1]:g})", f"{r_label} [-]", "P_w/P_s [-]",
@@ -491,6 +529,8 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
                 "warnings": warnings,
                 "force_ratio": float(force / momentum),
                 "penetrating": count,
+                "penetrating_max": int(below.max(initial=0)),
+                "penetration_depth_dp": float(deepest.max(initial=0.0)),
                 "penetrating_fraction": None if count is None else count / max(fluid, 1),
                 "fluid_particles": int(np.count_nonzero(final.fluid)),
                 "removed": solver.removed,

@@ -43,6 +43,9 @@ def test_force_and_penetration_of_the_2d_slot_jet(coarse_2d):
     # the 6d plate carries the whole momentum flux rho Q U0 (the exact profile gives 0.9995)
     assert coarse_2d["force_ratio"] == pytest.approx(1.0, abs=0.08)
     assert coarse_2d["penetrating"] == 0
+    # over the whole run no fluid goes below the plate surface, so nothing is said about it
+    assert coarse_2d["penetrating_max"] == 0 and coarse_2d["penetration_depth_dp"] == 0.0
+    assert not any("below the plate surface" in w for w in coarse_2d["warnings"])
 
 
 def test_time_series_and_profile(coarse_2d):
