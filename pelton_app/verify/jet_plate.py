@@ -232,7 +232,7 @@ def penetration_warnings(most, deepest_dp, when_tU_L):
     if most <= 0:
         return []
     where = "past the plate's first particle layer (a leak)" if deepest_dp > 0.5 else "inside the outer half-spacing of the plate's first particle layer"
-    return [f"fluid below the plate surface: {most} particles at tU/L = {when_tU_L:.2g}, up to {deepest_dp:.2g} dp deep, {where}: "
+    return [f"fluid below the plate surface: {most} particles at tU/L = {when_tU_L:.2g}, up to {deepest_dp:.3g} dp deep, {where}: "
             "the wall is not a hard one under the impact"]
 
 
