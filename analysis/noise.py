@@ -25,7 +25,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from analysis.probes import wendland
+from analysis.probes import linear_fit, neighbour_pairs, wendland
 
 SAMPLE = 20000
 """Particles the noise is measured on at most (a seeded random subset of larger sets) [-]."""
@@ -88,35 +88,20 @@ def velocity_noise(position, velocity, h, dim, *, sample=SAMPLE, seed=0):
     >>> n.rms < 1e-12, n.fitted == n.sampled == 1000
     (True, True)
     """
-    from scipy.spatial import cKDTree
-
     x = np.asarray(position, dtype=float)[:, :dim]
     v = np.asarray(velocity, dtype=float)[:, :dim]
     n = len(x)
     if n == 0:
         return Noise(float("nan"), 0, 0)
     chosen = np.arange(n) if n <= sample else np.sort(np.random.default_rng(seed).choice(n, sample, replace=False))
-    lists = cKDTree(x).query_ball_point(x[chosen], 2.0 * h)
-    counts = np.fromiter((len(nb) for nb in lists), dtype=int, count=len(chosen))
-    owner = np.repeat(np.arange(len(chosen)), counts)
-    other = np.concatenate([np.asarray(nb, dtype=int) for nb in lists])
+    m = len(chosen)
+    owner, other = neighbour_pairs(x, x[chosen], 2.0 * h)
     keep = other != chosen[owner]
     owner, other = owner[keep], other[keep]
     dx = x[other] - x[chosen[owner]]
-    weight = wendland(np.linalg.norm(dx, axis=1), h, dim)
-    basis = np.concatenate([np.ones((len(dx), 1)), dx], axis=1)
-    k, m = dim + 1, len(chosen)
-    moments = np.empty((m, k, k))
-    rhs = np.empty((m, k, dim))
-    for a in range(k):
-        for b in range(a, k):
-            moments[:, a, b] = moments[:, b, a] = np.bincount(owner, weight * basis[:, a] * basis[:, b], m)
-        for c in range(dim):
-            rhs[:, a, c] = np.bincount(owner, weight * basis[:, a] * v[other, c], m)
-    fitted = np.bincount(owner, minlength=m) >= k
-    fitted[fitted] = np.linalg.cond(moments[fitted]) < MAX_CONDITION
+    fit, fitted = linear_fit(owner, dx, wendland(np.linalg.norm(dx, axis=1), h, dim), v[other], m, MAX_CONDITION)
     if not fitted.any():
         return Noise(float("nan"), 0, m)
-    fit = np.linalg.solve(moments[fitted], rhs[fitted])[:, 0, :]
+    fit = fit[fitted]
     residual = np.linalg.norm(v[chosen[fitted]] - fit, axis=1)
     return Noise(float(np.sqrt(np.mean(residual**2))), int(fitted.sum()), m)

@@ -45,6 +45,9 @@ WENDLAND_ALPHA = {2: 7.0 / (4.0 * math.pi), 3: 21.0 / (16.0 * math.pi)}
 """Normalisation of the Wendland C2 kernel of support 2h, W = alpha / h^dim w(r / h) [-]."""
 MIN_SHEPARD = 0.5
 """Default completeness below which a probe reads empty (NaN) [-]."""
+MAX_CONDITION = 1.0e10
+"""Largest condition number of a probe's moment matrix for its linear fit; above it (neighbours
+all on a line, say) the probe falls back to the Shepard mean [-]."""
 
 
 def wendland(r, h, dim):
@@ -165,35 +168,101 @@ def interpolate(fields, points, h, quantity="pressure", *, kinds=(FLUID_KIND,), 
     data = np.asarray(getattr(fields, quantity), dtype=float)[take]
     vector = data.ndim == 2
     data2 = data if vector else data[:, None]
-    value = np.full((len(pts), data2.shape[1]), np.nan)
-    shepard = np.zeros(len(pts))
-    count = np.zeros(len(pts), dtype=int)
-    if len(x):
-        tree = cKDTree(x)
-        for k, found in enumerate(tree.query_ball_point(pts, 2.0 * h)):
-            if not found:
-                continue
-            j = np.asarray(found)
-            dx = x[j] - pts[k]
-            weight = volume[j] * wendland(np.linalg.norm(dx, axis=1), h, dim)
-            shepard[k] = weight.sum()
-            count[k] = len(j)
-            if shepard[k] < min_shepard:
-                continue
-            value[k] = _fit(dx, weight, data2[j], order)
+    m = len(pts)
+    owner, j = neighbour_pairs(x, pts, 2.0 * h)
+    dx = x[j] - pts[owner]
+    weight = volume[j] * wendland(np.linalg.norm(dx, axis=1), h, dim)
+    shepard = np.bincount(owner, weight, m)
+    count = np.bincount(owner, minlength=m)
+    value = np.full((m, data2.shape[1]), np.nan)
+    read = shepard >= min_shepard
+    mean = np.stack([np.bincount(owner, weight * data2[j, c], m) for c in range(data2.shape[1])], axis=1)
+    value[read] = mean[read] / shepard[read, None]
+    if order == 1:
+        fit, fitted = linear_fit(owner, dx, weight, data2[j], m, MAX_CONDITION)
+        value[read & fitted] = fit[read & fitted]
     return ProbeReading(value if vector else value[:, 0], shepard, count)
 
 
-def _fit(dx, weight, f, order):
-    """The value at dx = 0 of the weighted fit of f over the neighbours (order 0 or 1)."""
-    shepard = (weight[:, None] * f).sum(axis=0) / weight.sum()
-    if order == 0:
-        return shepard
+def neighbour_pairs(positions, points, radius):
+    """The (point, particle) pairs closer than ``radius``, as two index arrays.
+
+    Parameters
+    ----------
+    positions : numpy.ndarray, shape (n, d)
+        Particle positions [m].
+    points : numpy.ndarray, shape (m, d)
+        Query points [m].
+    radius : float
+        Search radius [m] (the kernel support 2h).
+
+    Returns
+    -------
+    owner, other : numpy.ndarray of int
+        Pair k joins point ``owner[k]`` and particle ``other[k]``; pairs grouped by point.
+
+    >>> o, j = neighbour_pairs(np.array([[0.0], [1.0], [3.0]]), np.array([[0.5], [9.0], [2.9]]), 0.6)
+    >>> o.tolist(), j.tolist()
+    ([0, 0, 2], [0, 1, 2])
+    """
+    import itertools
+
+    if len(positions) == 0 or len(points) == 0:
+        return np.zeros(0, dtype=int), np.zeros(0, dtype=int)
+    lists = cKDTree(positions).query_ball_point(points, radius)
+    counts = np.fromiter((len(found) for found in lists), dtype=int, count=len(points))
+    owner = np.repeat(np.arange(len(points)), counts)
+    other = np.fromiter(itertools.chain.from_iterable(lists), dtype=int, count=int(counts.sum()))
+    return owner, other
+
+
+def linear_fit(owner, dx, weight, f, m, max_condition):
+    r"""Weighted least-squares linear fits :math:`f \approx a + b \cdot dx`, one per owner: the
+    first-order moving least squares (Liu & Liu 2006), all owners at once.
+
+    Parameters
+    ----------
+    owner : numpy.ndarray of int, shape (k,)
+        Owner (probe point or particle) of each pair, in [0, m).
+    dx : numpy.ndarray, shape (k, d)
+        Neighbour position relative to its owner's point [m].
+    weight : numpy.ndarray, shape (k,)
+        Weight of each pair (kernel value, times the volume for an interpolation).
+    f : numpy.ndarray, shape (k, q)
+        Neighbour values to fit.
+    m : int
+        Number of owners.
+    max_condition : float
+        Largest condition number of an owner's moment matrix for its fit to count: neighbours
+        fewer than the unknowns, or all on a line (or plane in 3D), have no linear fit.
+
+    Returns
+    -------
+    value : numpy.ndarray, shape (m, q)
+        The fits' a, the value at dx = 0 (NaN where there is no fit).
+    fitted : numpy.ndarray of bool, shape (m,)
+        Owners with a fit.
+
+    >>> dx = np.array([[-1.0], [0.0], [2.0], [-1.0]])
+    >>> a, ok = linear_fit(np.array([0, 0, 0, 1]), dx, np.ones(4), 3.0 + 2.0 * dx, 2, 1e10)
+    >>> a[0].round(12).tolist(), ok.tolist()
+    ([3.0], [True, False])
+    """
+    k = dx.shape[1] + 1
     basis = np.concatenate([np.ones((len(dx), 1)), dx], axis=1)
-    moments = basis.T @ (weight[:, None] * basis)
-    if len(dx) < basis.shape[1] or np.linalg.cond(moments) > 1e10:
-        return shepard
-    return np.linalg.solve(moments, basis.T @ (weight[:, None] * f))[0]
+    moments = np.empty((m, k, k))
+    rhs = np.empty((m, k, f.shape[1]))
+    for a in range(k):
+        for b in range(a, k):
+            moments[:, a, b] = moments[:, b, a] = np.bincount(owner, weight * basis[:, a] * basis[:, b], m)
+        for c in range(f.shape[1]):
+            rhs[:, a, c] = np.bincount(owner, weight * basis[:, a] * f[:, c], m)
+    fitted = np.bincount(owner, minlength=m) >= k
+    fitted[fitted] = np.linalg.cond(moments[fitted]) <= max_condition
+    value = np.full((m, f.shape[1]), np.nan)
+    if fitted.any():
+        value[fitted] = np.linalg.solve(moments[fitted], rhs[fitted])[:, 0, :]
+    return value, fitted
 
 
 def points_on_line(start, end, n):
@@ -225,4 +294,4 @@ def points_on_plane(origin, step_u, step_v, n_u, n_v):
     return o + i.ravel()[:, None] * u + j.ravel()[:, None] * v
 
 
-__all__ = ["MIN_SHEPARD", "ProbeReading", "interpolate", "points_on_line", "points_on_plane", "wendland"]
+__all__ = ["MAX_CONDITION", "MIN_SHEPARD", "ProbeReading", "interpolate", "linear_fit", "neighbour_pairs", "points_on_line", "points_on_plane", "wendland"]
