@@ -33,6 +33,7 @@ Appl. Numer. Math. 56, 19-36.
 
 from __future__ import annotations
 
+import itertools
 import math
 from typing import NamedTuple
 
@@ -205,8 +206,6 @@ def neighbour_pairs(positions, points, radius):
     >>> o.tolist(), j.tolist()
     ([0, 0, 2], [0, 1, 2])
     """
-    import itertools
-
     if len(positions) == 0 or len(points) == 0:
         return np.zeros(0, dtype=int), np.zeros(0, dtype=int)
     lists = cKDTree(positions).query_ball_point(points, radius)

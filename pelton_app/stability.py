@@ -594,16 +594,18 @@ def counts(rows):
 
 def run_time(row):
     """A classified run's time [s]: its ``wall_s``, else the worker's ``elapsed_s`` (None if neither)."""
-    wall = row.get("wall_s") if _number(row.get("wall_s")) is not None else row.get("elapsed_s")
-    return _number(wall)
+    wall = _number(row.get("wall_s"))
+    return wall if wall is not None else _number(row.get("elapsed_s"))
 
 
 def shown_rows(rows):
     """The classified rows as the tables show them: ``varied``, ``class``, ``error``, ``steps``,
     ``run_time`` (text, "—" where missing) and ``reason``."""
-    return [{"varied": r["varied"], "class": r["class"], "reason": r["reason"],
-             "error": "—" if _number(r.get("error")) is None else f"{r['error']:.4f}",
-             "steps": r.get("steps") or "—", "run_time": "—" if run_time(r) is None else f"{run_time(r):.1f}"} for r in rows]
+    def text(value, form):
+        return "—" if value is None else format(value, form)
+
+    return [{"varied": r["varied"], "class": r["class"], "reason": r["reason"], "error": text(_number(r.get("error")), ".4f"),
+             "steps": r.get("steps") or "—", "run_time": text(run_time(r), ".1f")} for r in rows]
 
 
 def write_tables(sweep, rows, out):
@@ -722,11 +724,11 @@ def write_outputs(sweep, out):
     list of dict
         The rows (:func:`classify_study`).
     """
+    from reports.html import write_stability_report
+
     rows = classify_study(sweep, out)
     write_tables(sweep, rows, out)
     plot_classes(sweep, rows, Path(out) / PNG_FILE)
-    from reports.html import write_stability_report
-
     total = sum(run_time(r) or 0.0 for r in rows)
     write_stability_report(sweep.name, sweep.case, sweep.description, counts(rows), shown_rows(rows), total, Path(out) / PNG_FILE, Path(out) / HTML_FILE)
     return rows

@@ -375,7 +375,6 @@ def _write_text(path: Path, text: str) -> Path:
     return path
 
 
-
 def write_stability_report(title: str, case: str, description: str, tally: Mapping, rows, run_time: float, picture: str | os.PathLike | None,
                            path: str | os.PathLike) -> Path:
     """Write the self-contained report page of a stability matrix (template ``stability.html.j2``).

@@ -469,7 +469,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
             "plate_force_N": -loads.mean_force("plate", max(t - output_every * time_unit, 0.0), t)[dim - 1] if len(loads.time) else np.nan,
             "fluid_particles": len(x),
             "penetrating": np.count_nonzero(over & (x[:, -1] < 0.0)),
-            "penetration_depth_dp": float(max(-x[over, -1].min(initial=0.0), 0.0) / dp),
+            "penetration_depth_dp": max(0.0, -float(x[over, -1].min(initial=0.0))) / dp,
             "surface_p_Ps": surface_p,
         }
 
@@ -500,8 +500,8 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
         noise = velocity_noise(final.position[final.fluid], final.velocity[final.fluid], h, dim).rms / U
         warnings += noise_warnings(noise, dim)
         below = series.column("penetrating")
-        deepest = series.column("penetration_depth_dp")
-        warnings += penetration_warnings(int(below.max(initial=0)), float(deepest.max(initial=0.0)), float(t[np.argmax(below)]) if len(t) else math.nan)
+        most_below, deepest = int(below.max(initial=0)), float(series.column("penetration_depth_dp").max(initial=0.0))
+        warnings += penetration_warnings(most_below, deepest, float(t[np.argmax(below)]) if len(t) else math.nan)
         r_label = "x/d" if dim == 2 else "r/d"
         profile = curve(
             "wall_pressure_profile", f"Window-mean wall pressure against {r_label} (tU/L = {WINDOW[0]:g}-{WINDOW[1]:g})", f"{r_label} [-]", "P_w/P_s [-]",
@@ -529,8 +529,8 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
                 "warnings": warnings,
                 "force_ratio": float(force / momentum),
                 "penetrating": count,
-                "penetrating_max": int(below.max(initial=0)),
-                "penetration_depth_dp": float(deepest.max(initial=0.0)),
+                "penetrating_max": most_below,
+                "penetration_depth_dp": deepest,
                 "penetrating_fraction": None if count is None else count / max(fluid, 1),
                 "fluid_particles": int(np.count_nonzero(final.fluid)),
                 "removed": solver.removed,

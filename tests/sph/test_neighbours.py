@@ -85,8 +85,7 @@ def test_cell_starts_of_a_sparse_grid_are_the_sorted_keys_lower_bounds():
     grid = CellGrid.covering((0, 0, 0), (1, 1, 1), 0.01, 3)
     cells = CellList(grid, n, "cpu")
     pos = wp.array(pts, dtype=wp.vec3d, device="cpu")
-    kind = wp.array(np.where(np.arange(n) % 2 == 0, 0, int(FLUID)).astype(np.int32), dtype=int, device="cpu")
-    kind_np = kind.numpy().copy()
+    kind_np = np.where(np.arange(n) % 2 == 0, 0, int(FLUID)).astype(np.int32)
     kind_np[::17] = int(FLUID)  # only fluid may leave the box
     kind = wp.array(kind_np, dtype=int, device="cpu")
     hc = wp.zeros(5, dtype=int, device="cpu")
