@@ -98,7 +98,10 @@ so they need no re-run. Per case (:data:`TOLERANCES`):
 Every case: a result that reports ``penetration_worst`` (the engine's count of fluid found
 inside walls under a ``penetration_allowance``, :attr:`sph.Solver.penetration_worst`) must
 report 0 (``inside walls``): an allowance lets such a run finish, and a finished run with water
-inside its walls is what this matrix calls a silent failure.
+inside its walls is what this matrix calls a silent failure. Likewise a result that reports
+``density_excluded_fraction`` (fluid removed for leaving the density band, ``density_out =
+"exclude"``) must keep it within :data:`pelton_app.verify.result.EXCLUDED_TOLERANCE`
+(``excluded``); past it the result carries its own warning.
 
 A case without an entry cannot be classified (:class:`StabilityInputError`).
 
@@ -119,6 +122,8 @@ import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
+
+from pelton_app.verify.result import EXCLUDED_TOLERANCE
 
 WITHIN = "within tolerance"
 STOPPED = "stopped"
@@ -530,6 +535,10 @@ def classify(record):
     checks += case.checks(result, settings)
     if "penetration_worst" in result:
         checks.append(_count_zero("inside walls", result["penetration_worst"], "most fluid particles inside walls at one health check, under a penetration allowance [-]"))
+    if "density_excluded_fraction" in result:
+        share = _number(result["density_excluded_fraction"])
+        checks.append(Check("excluded", share, f"<= {EXCLUDED_TOLERANCE:g}", share is not None and share <= EXCLUDED_TOLERANCE,
+                            "fluid particles removed for leaving the density band / all the run's fluid particles [-]"))
     failed = [c for c in checks if not c.passed]
     warnings = result.get("warnings")
     if warnings is None:

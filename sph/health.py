@@ -15,7 +15,7 @@ import functools
 import numpy as np
 import warp as wp
 
-from sph.neighbours import CODE_BODY_LEFT, CODE_NONFINITE, FLUID
+from sph.neighbours import CODE_BODY_LEFT, CODE_NONFINITE, FLUID, REMOVED
 from sph.inlets import CODE_CAPACITY
 from sph.integrator import CODE_DT_COLLAPSE, CODE_DT_FORCED, FORCED_CFL_LIMIT
 from sph.scheme import Scheme, neighbour_row, n_rows
@@ -48,10 +48,13 @@ class HealthError(RuntimeError):
 
 @functools.lru_cache(maxsize=None)
 def make_health_kernel(s: Scheme):
-    """NaN/Inf and density-band check of fluid particles, active every ``health_every`` steps."""
+    """NaN/Inf and density-band check of fluid particles, active every ``health_every`` steps;
+    with ``density_out = "exclude"`` a particle outside the band is removed and counted in
+    ``excluded`` instead of stopping the run (DualSPHysics's RhopOut)."""
     every = s.health_every
     rho_low = s.rho_low
     rho_high = s.rho_high
+    exclude = s.density_exclude
 
     @wp.kernel(module="unique", enable_backward=False)
     def check_health(
@@ -61,6 +64,7 @@ def make_health_kernel(s: Scheme):
         rho: wp.array(dtype=float),
         health_count: wp.array(dtype=int),
         health_first: wp.array(dtype=int),
+        excluded: wp.array(dtype=int),
     ):
         i = wp.tid()
         if step[0] % every != 0 or kind[i] != FLUID:
@@ -71,8 +75,12 @@ def make_health_kernel(s: Scheme):
             wp.atomic_add(health_count, CODE_NONFINITE, 1)
             wp.atomic_min(health_first, CODE_NONFINITE, i)
         elif r < rho_low or r > rho_high:
-            wp.atomic_add(health_count, CODE_DENSITY, 1)
-            wp.atomic_min(health_first, CODE_DENSITY, i)
+            if wp.static(exclude):
+                kind[i] = REMOVED
+                wp.atomic_add(excluded, 0, 1)
+            else:
+                wp.atomic_add(health_count, CODE_DENSITY, 1)
+                wp.atomic_min(health_first, CODE_DENSITY, i)
 
     return check_health
 

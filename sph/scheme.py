@@ -41,6 +41,7 @@ class Scheme:
     dt_clamp: bool
     rho_low: float
     rho_high: float
+    density_exclude: bool
     health_every: int
     penetration_allowance: int
     dbc_steps: int
@@ -81,6 +82,7 @@ class Scheme:
             dt_clamp=physics.dt_min_mode == "clamp",
             rho_low=physics.density_bounds[0] * physics.rho0,
             rho_high=physics.density_bounds[1] * physics.rho0,
+            density_exclude=physics.density_out == "exclude",
             health_every=physics.health_every,
             penetration_allowance=physics.penetration_allowance,
             dbc_steps=physics.dbc_steps,

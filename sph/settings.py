@@ -145,7 +145,13 @@ class Physics:
         clamped to it (``"clamp"``, DualSPHysics v2 behaviour).
     dt_min_mode : {"stop", "clamp"}
     density_bounds : tuple of float
-        Allowed rho/rho0 range of fluid particles; outside it the run stops [-].
+        Allowed rho/rho0 range of fluid particles [-]; what happens outside it is ``density_out``.
+    density_out : {"stop", "exclude"}
+        ``stop``: a fluid particle outside ``density_bounds`` stops the run (a health check);
+        ``exclude``: it is removed from the run and counted (:attr:`sph.Solver.density_excluded`),
+        DualSPHysics's RhopOut (Crespo et al. 2015, Comput. Phys. Commun. 187, 204; its band is
+        700-1300 kg/m^3): a droplet or sheet edge stretched below the band carries no physics
+        the scheme resolves, and its loss is reported as mass, never hidden.
     health_every : int
         Steps between health checks.
     penetration_allowance : int
@@ -179,6 +185,7 @@ class Physics:
     dt_min: float = 1.0e-9
     dt_min_mode: str = "stop"
     density_bounds: tuple = (0.8, 1.25)
+    density_out: str = "stop"
     health_every: int = 10
     penetration_allowance: int = 0
 
@@ -209,6 +216,7 @@ class Physics:
         _require(self.dt_min_mode in ("stop", "clamp"), f"dt_min_mode must be 'stop' or 'clamp' (got {self.dt_min_mode!r})")
         lo, hi = self.density_bounds
         _require(0.0 < lo < 1.0 < hi, f"density_bounds must satisfy 0 < low < 1 < high (got {self.density_bounds})")
+        _require(self.density_out in ("stop", "exclude"), f"density_out must be 'stop' or 'exclude' (got {self.density_out!r})")
         _require(self.health_every >= 1, f"health_every must be >= 1 (got {self.health_every})")
 
     @property

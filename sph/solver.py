@@ -180,6 +180,7 @@ class Solver:
         self.health_count = wp.zeros(N_CODES, dtype=int, device=dev)
         self.health_first = wp.array(np.full(N_CODES, _INT_MAX, np.int32), dtype=int, device=dev)
         self.penetration_count = wp.zeros(1, dtype=int, device=dev)
+        self.excluded = wp.zeros(1, dtype=int, device=dev)
 
     def _kernels(self):
         s = self.scheme
@@ -291,7 +292,7 @@ class Solver:
         if self.k_shepard is not None:
             self._launch(self.k_shepard[0], [self.step_count, self.pos, self.rho, self.mass, self.kind, *self._neighbour_args(), self.rho_filtered, 0])
             self._launch(self.k_shepard[1], [self.step_count, self.rho_filtered, self.rho])
-        self._launch(self.k_health, [self.step_count, self.kind, self.vel, self.rho, self.health_count, self.health_first])
+        self._launch(self.k_health, [self.step_count, self.kind, self.vel, self.rho, self.health_count, self.health_first, self.excluded])
         if self.k_penetration is not None:
             args = [self.step_count, self.pos, self.kind, self.pid, self.wall_interior, self.scene.n_fluid, *self._neighbour_args(), self.health_count, self.health_first]
             self._launch_neighbour_loop(self.k_penetration, args, self.n_boundary, self.n)
@@ -377,6 +378,8 @@ class Solver:
                  "penetration_count": self.penetration_count}
         if self.scheme.walls == "adami":
             state["volume"] = self.volume
+        if self.scheme.density_exclude:
+            state["excluded"] = self.excluded
         if self.scheme.moving_bodies:
             state["ref_pos"] = self.ref_pos
         if self.scene.inlets:
@@ -441,6 +444,11 @@ class Solver:
     def removed(self) -> int:
         """Particles removed for leaving the domain."""
         return int(self.cells.removed.numpy()[0])
+
+    @property
+    def density_excluded(self) -> int:
+        """Fluid particles removed for leaving the density band (``density_out="exclude"``)."""
+        return int(self.excluded.numpy()[0])
 
     @property
     def dt_clamped(self) -> int:

@@ -3,6 +3,11 @@
 import json
 from dataclasses import dataclass, field
 
+EXCLUDED_TOLERANCE = 0.01
+"""Largest share of a run's fluid particles it may exclude for leaving the density band
+(``density_out = "exclude"``) and still be vouched for [-]: the excluded water carries at most
+its share of the mass and momentum fluxes, a tenth of the 10 % force tolerances of the cases."""
+
 CONTRACT_KEYS = ("case", "metric", "error", "reference", "wall_s", "particles", "steps", "device")
 """Keys of ``pelton verify CASE --json`` that other tools rely on (ARCHITECTURE.md)."""
 
@@ -56,7 +61,10 @@ class VerifyResult:
 
     @classmethod
     def of_run(cls, case, metric, reference, error, solver, device, particles, extras):
-        """The result of one finished solver run, its wall time and steps read from ``solver``."""
+        """The result of one finished solver run, its wall time and steps read from ``solver``
+        (and, where the scheme excludes fluid that leaves the density band, :func:`exclusion_extras`)."""
+        if solver.scheme.density_exclude:
+            extras = {**extras, **exclusion_extras(solver.density_excluded, solver.removed, int(solver.fields().fluid.sum()), extras.get("warnings", []))}
         return cls(case=case, metric=metric, error=error, reference=reference, wall_s=solver.wall_s, particles=int(particles),
                    steps=solver.steps, device=device, extras=extras)
 
@@ -82,3 +90,38 @@ class VerifyResult:
     def to_json(self) -> str:
         """One line of JSON: :meth:`to_dict` serialised."""
         return json.dumps(self.to_dict())
+
+
+def exclusion_extras(excluded, removed, fluid, warnings):
+    """The density exclusion of a run as result extras, with a warning past :data:`EXCLUDED_TOLERANCE`.
+
+    Parameters
+    ----------
+    excluded : int
+        Fluid particles excluded for leaving the density band [-].
+    removed : int
+        Fluid particles that left the domain [-].
+    fluid : int
+        Fluid particles in the run at its end [-].
+    warnings : list of str
+        The case's own warnings, kept first.
+
+    Returns
+    -------
+    dict
+        ``density_excluded``, ``density_excluded_fraction`` (of every fluid particle the run had)
+        and ``warnings``.
+
+    Examples
+    --------
+    >>> exclusion_extras(2, 500, 1498, [])["density_excluded_fraction"]
+    0.001
+    >>> exclusion_extras(40, 500, 1460, [])["warnings"][0][:45]
+    'water excluded: 40 fluid particles (2 % of th'
+    """
+    fraction = excluded / max(excluded + removed + fluid, 1)
+    extra = []
+    if fraction > EXCLUDED_TOLERANCE:
+        extra = [f"water excluded: {excluded} fluid particles ({100 * fraction:.2g} % of the run's) left the density band and were removed, "
+                 f"more than the {100 * EXCLUDED_TOLERANCE:g} % whose mass and momentum the results may lose"]
+    return {"density_excluded": int(excluded), "density_excluded_fraction": fraction, "warnings": list(warnings) + extra}

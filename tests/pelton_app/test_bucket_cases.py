@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from pelton_app.verify import bucket_rotating, bucket_scene, bucket_static
-from pelton_app.verify.result import VerifyInputError
+from pelton_app.verify.result import EXCLUDED_TOLERANCE, VerifyInputError
 
 COARSE = 0.037 / 8  # d_j / dp = 8: a few hundred fluid particles
 
@@ -24,6 +24,7 @@ def test_static_bucket_force_is_the_momentum_it_turns(static_2d):
     x = static_2d.extras
     assert x["force_ratio"] == pytest.approx(1.0, abs=0.12)
     assert x["penetration_worst"] <= bucket_scene.WALL_SETTINGS["penetration_allowance"]
+    assert x["density_excluded_fraction"] <= EXCLUDED_TOLERANCE and not any(w.startswith("water excluded") for w in x["warnings"])
 
 
 def test_static_bucket_outflow_angle_lies_between_the_cup_bottom_and_the_lip(static_2d):

@@ -248,6 +248,17 @@ def test_static_bucket_is_judged_by_momentum_pressure_bound_and_in_3d_by_the_tap
     assert stability.classify(dbc).status == stability.FLAGGED
 
 
+def test_water_excluded_beyond_the_tolerance_is_flagged_by_its_warning_and_silent_without():
+    from pelton_app.verify.result import exclusion_extras
+
+    kept = _static(3, outflow_angle_deg=139.0, **exclusion_extras(2, 40000, 20000, []))
+    assert stability.classify(kept).status == stability.WITHIN
+    lost = exclusion_extras(1000, 40000, 19000, [])
+    assert stability.classify(_static(3, outflow_angle_deg=139.0, **lost)).status == stability.FLAGGED
+    unwarned = {**lost, "warnings": []}
+    assert stability.classify(_static(3, outflow_angle_deg=139.0, **unwarned)).reason == "excluded = 0.01667 (<= 0.01)"
+
+
 def test_the_shipped_bucket_matrices_cover_the_issue_axes():
     for name, dim in (("stability_bucket_rotating_2d.toml", 2), ("stability_bucket_rotating_3d.toml", 3)):
         sweep = load_sweep(sweep_path(name))

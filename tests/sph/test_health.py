@@ -83,3 +83,18 @@ def test_fluid_beyond_the_back_of_a_thin_plate_is_not_penetration():
     solver = Solver(scene, Physics(c0=10.0, gravity=(0, 0, 0), viscosity=ArtificialViscosity(0.02), health_every=1))
     solver.run(0.01)
     assert solver.steps > 5
+
+
+def test_density_exclusion_removes_and_counts_instead_of_stopping():
+    """density_out="exclude" (DualSPHysics's RhopOut): the run that stops on density with a
+    far too small c0 runs on; every particle that left the band is counted and gone, the
+    rest stay inside it, and no particle is lost unaccounted (the closed tank removes none)."""
+    scene, _ = hydrostatic_scene(2, 0.02, depth=0.3, width=0.3)
+    physics = Physics(c0=2.0, viscosity=ArtificialViscosity(0.02), health_every=1, density_out="exclude")
+    solver = Solver(scene, physics)
+    solver.run(0.1)
+    f = solver.fields()
+    live = f.density[f.fluid] / physics.rho0
+    assert solver.density_excluded > 0 and solver.removed == 0
+    assert np.count_nonzero(f.fluid) + solver.density_excluded == scene.n_fluid
+    assert live.size > 0 and ((live >= 0.8) & (live <= 1.25)).all()
