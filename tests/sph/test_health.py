@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from sph import ArtificialViscosity, HealthError, Physics, Solver
+from sph import ArtificialViscosity, HealthError, Physics, SettingsError, Solver
 from tests.sph.scenes import hydrostatic_scene
 
 
@@ -98,3 +98,8 @@ def test_density_exclusion_removes_and_counts_instead_of_stopping():
     assert solver.density_excluded > 0 and solver.removed == 0
     assert np.count_nonzero(f.fluid) + solver.density_excluded == scene.n_fluid
     assert live.size > 0 and ((live >= 0.8) & (live <= 1.25)).all()
+
+
+def test_density_out_names_its_two_modes():
+    with pytest.raises(SettingsError, match="density_out must be 'stop' or 'exclude'"):
+        Physics(c0=10.0, density_out="clip")
