@@ -113,7 +113,7 @@ EXTENTS = ()
 """No length must be a whole number of spacings (the curved walls are sampled on the lattice)."""
 DENSITY_OUT = {"density_out": "exclude"}
 """Fluid leaving the density band is removed and counted, not a stop (:class:`sph.Physics`
-``density_out``, DualSPHysics's RhopOut, which the thesis's runs had on). In 3D at dp = 2 mm
+``density_out``, DualSPHysics's RhopOut, on by default there). In 3D at dp = 2 mm
 the edge of the sheet sweeping round the lip's outer corner stretched two of 60 k particles
 below 0.8 ρ0 at t = 6.8 ms, drawn round the corner at 31 m/s (1.5 U0) by their own tension
 (ρ = 0.8 ρ0 is p = -0.8 B, -4.5 MPa), and the run stopped there on the CPU and the GPU alike;

@@ -64,7 +64,10 @@ class VerifyResult:
         """The result of one finished solver run, its wall time and steps read from ``solver``
         (and, where the scheme excludes fluid that leaves the density band, :func:`exclusion_extras`)."""
         if solver.scheme.density_exclude:
-            extras = {**extras, **exclusion_extras(solver.density_excluded, solver.removed, int(solver.fields().fluid.sum()), extras.get("warnings", []))}
+            from sph.neighbours import FLUID
+
+            fluid = int((solver.kind.numpy() == int(FLUID)).sum())
+            extras = {**extras, **exclusion_extras(solver.density_excluded, solver.removed, fluid, extras.get("warnings"))}
         return cls(case=case, metric=metric, error=error, reference=reference, wall_s=solver.wall_s, particles=int(particles),
                    steps=solver.steps, device=device, extras=extras)
 
@@ -103,25 +106,26 @@ def exclusion_extras(excluded, removed, fluid, warnings):
         Fluid particles that left the domain [-].
     fluid : int
         Fluid particles in the run at its end [-].
-    warnings : list of str
-        The case's own warnings, kept first.
+    warnings : list of str or None
+        The case's own warnings (None if it reports none), kept first.
 
     Returns
     -------
     dict
         ``density_excluded``, ``density_excluded_fraction`` (of every fluid particle the run had)
-        and ``warnings``.
+        and, past the tolerance, ``warnings`` with the exclusion's added.
 
     Examples
     --------
-    >>> exclusion_extras(2, 500, 1498, [])["density_excluded_fraction"]
-    0.001
+    >>> exclusion_extras(2, 500, 1498, None)
+    {'density_excluded': 2, 'density_excluded_fraction': 0.001}
     >>> exclusion_extras(40, 500, 1460, [])["warnings"][0][:45]
     'water excluded: 40 fluid particles (2 % of th'
     """
     fraction = excluded / max(excluded + removed + fluid, 1)
-    extra = []
+    out = {"density_excluded": int(excluded), "density_excluded_fraction": fraction}
     if fraction > EXCLUDED_TOLERANCE:
-        extra = [f"water excluded: {excluded} fluid particles ({100 * fraction:.2g} % of the run's) left the density band and were removed, "
-                 f"more than the {100 * EXCLUDED_TOLERANCE:g} % whose mass and momentum the results may lose"]
-    return {"density_excluded": int(excluded), "density_excluded_fraction": fraction, "warnings": list(warnings) + extra}
+        out["warnings"] = list(warnings or []) + [
+            f"water excluded: {excluded} fluid particles ({100 * fraction:.2g} % of the run's) left the density band and were removed, "
+            f"more than the {100 * EXCLUDED_TOLERANCE:g} % whose mass and momentum the results may lose"]
+    return out
