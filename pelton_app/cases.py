@@ -13,7 +13,7 @@ table        keys
 [motion]     phi [-] or rpm [1/min]
 [physics]    walls, alpha, c0_factor, and any other key: an override of the scheme's Physics
              settings (e.g. ``shepard_every = 50``, ``density_diffusion = false``)
-[resolution] dp [m], dim
+[resolution] dp [m], dim, symmetry_plane (half the domain, mirrored)
 [run]        t_end (in the case's own time unit), device, output_every (same unit),
              snapshot_every and checkpoint_every [write instants]
 [outputs]    snapshots (on/off), kinds ("all", "fluid", "boundary")
@@ -74,6 +74,7 @@ KEYWORDS = {
     "physics.c0_factor": "c0_factor",
     "resolution.dp": "dp",
     "resolution.dim": "dim",
+    "resolution.symmetry_plane": "symmetry_plane",
     "run.t_end": "t_end",
     "run.device": "device",
     "run.output_every": "output_every",
@@ -200,6 +201,7 @@ class ResolutionTable(_Table):
 
     dp: PositiveFloat | None = Field(None, description="Particle spacing [m].")
     dim: Literal[2, 3] | None = Field(None, description="Space dimension, where the case has both.")
+    symmetry_plane: bool | None = Field(None, description="Simulate half the domain with the case's symmetry plane as a mirror (3D bucket-static: the jet plane).")
 
 
 class RunTable(_Table):
@@ -613,7 +615,7 @@ def particle_slots(prepared) -> int:
     slots = scene.n_fluid + scene.n_boundary
     layers = math.ceil(2.0 * physics.h_over_dp - 1e-9) + 1
     for inlet, duration in scene.inlets:
-        per_layer = len(inlet_buffer(inlet, scene.dim, scene.dp, 1)[0])
+        per_layer = len(inlet_buffer(inlet, scene.dim, scene.dp, 1, scene.mirror)[0])
         slots += per_layer * ((inlet.layers or layers) + math.ceil(max(inlet.profile.v) * duration / scene.dp) + 2)
     return int(slots)
 

@@ -167,7 +167,7 @@ def volume_flow(profile: Profile, diameter: float, dim: int) -> float:
     return 2.0 * math.pi * np.trapezoid(v * r, r)
 
 
-def inlet_buffer(inlet: Inlet, dim: int, dp: float, layers: int):
+def inlet_buffer(inlet: Inlet, dim: int, dp: float, layers: int, mirror=None):
     """Buffer particles of an inlet: (positions (N, 3), radii (N,), site volume [m^dim]).
 
     The cross-section is sampled on a square lattice of spacing dp centred on the axis; the
@@ -175,6 +175,11 @@ def inlet_buffer(inlet: Inlet, dim: int, dp: float, layers: int):
     dp^dim c, with c = (integral of V dA) / (dp^(dim-1) sum_sites V(r_site)) close to 1, so that
     the delivered mass flow rho0 dp^(dim-1) c sum_sites V equals rho0 integral of V dA exactly:
     the staircase of the disc's edge and the midpoint error of a sheared profile are absorbed.
+
+    With a symmetry plane ``mirror = (axis, coordinate)`` (:mod:`sph.mirror`) only the sites on
+    its high side are kept. The plane must contain the inlet's axis (the half cross-section,
+    half the flow: the lattice, centred on the axis, has no site on the plane) or miss the
+    cross-section.
     """
     d = np.asarray(inlet.direction, float)
     d = np.pad(d, (0, 3 - len(d))) if len(d) < 3 else d
@@ -200,6 +205,17 @@ def inlet_buffer(inlet: Inlet, dim: int, dp: float, layers: int):
         keep = rr < radius
         sites = a.ravel()[keep, None] * e1 + b.ravel()[keep, None] * e2
         radii = rr[keep]
+    share = 1.0
+    if mirror is not None:
+        axis, plane = mirror
+        offset = c[axis] - plane
+        if abs(offset) <= 1e-9 * radius and abs(d[axis]) <= 1e-12:
+            share = 0.5
+        elif offset < radius * np.linalg.norm(np.delete(d, axis)) - 1e-12:
+            raise InletError(f"the symmetry plane {'xyz'[axis]} = {plane:g} m cuts the inlet at {tuple(c)} off its axis: "
+                             "put the axis in the plane or the whole inlet on the simulated side")
+        keep = c[axis] + sites[:, axis] > plane
+        sites, radii = sites[keep], radii[keep]
     if len(sites) == 0:
         raise InletError(f"inlet diameter {inlet.diameter} m holds no particle at dp = {dp} m")
     depth = (np.arange(layers) + 0.5) * dp
@@ -207,7 +223,7 @@ def inlet_buffer(inlet: Inlet, dim: int, dp: float, layers: int):
     discrete = dp ** (dim - 1) * float(np.sum(inlet.profile(radii)))
     if discrete <= 0.0:
         raise InletError("the inlet profile is zero over every lattice site of the cross-section")
-    site_volume = dp * volume_flow(inlet.profile, inlet.diameter, dim) / discrete * dp ** (dim - 1)
+    site_volume = dp * share * volume_flow(inlet.profile, inlet.diameter, dim) / discrete * dp ** (dim - 1)
     return pos.reshape(-1, 3), np.tile(radii, layers), site_volume
 
 

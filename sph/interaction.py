@@ -69,6 +69,7 @@ def make_interaction_kernel(s: Scheme):
     tracked = s.tracked_bodies
     kgc = s.kernel_correction
     sps = s.sps
+    images, near, image_point, image_vector, image_tensor = s.mirror
 
     @wp.kernel(module="unique", enable_backward=False)
     def interaction(
@@ -105,6 +106,7 @@ def make_interaction_kernel(s: Scheme):
             if not needed:
                 return
         xi = pos[i]
+        near_plane = near(xi)
         vi = vel[i]
         rho_i = rho[i]
         p_i = press[i]
@@ -131,45 +133,49 @@ def make_interaction_kernel(s: Scheme):
             for row in range(rows):
                 start, end = neighbour_row(cell, row, reach, n_cells * (1 - reg), nx, ny, nz, cell_start)
                 for j in range(start, end):
-                    if j == i:
-                        continue
-                    r_ij = wp.vec3(xi - pos[j])
-                    r2 = wp.dot(r_ij, r_ij)
-                    if r2 >= support2:
-                        continue
-                    r = wp.sqrt(r2)
-                    f = F(r)
-                    grad_w = f * r_ij
-                    if wp.static(kgc):
-                        grad_w = l_i * grad_w
-                    v_ij = vi - vel[j]
-                    m_j = mass[j]
-                    rho_j = rho[j]
-                    d_rho += continuity(m_j, v_ij, grad_w)
-                    if wp.static(use_ddt):
-                        if is_fluid and j_fluid:
-                            rho_h = float(0.0)
-                            if wp.static(fourtakas):
-                                rho_h = hydrostatic_density_difference(rho0_over_c0sq, gravity, r_ij)
-                            d_rho += density_diffusion(ddt_coef, rho_i, rho_j, rho_h, m_j, f, r2, eta2)
-                    a += pressure_gradient(m_j, p_i, press[j], rho_i, rho_j, grad_w)
-                    visc = float(1.0)
-                    if not (is_fluid and j_fluid):  # a fluid-wall pair, seen from either side
-                        visc = wp.static(wall_viscosity)
-                    if wp.static(laminar):
-                        a += visc * laminar_viscosity(four_nu, m_j, rho_i, rho_j, r_ij, v_ij, grad_w, r2, eta2)
-                    else:
-                        rv = wp.dot(v_ij, r_ij)
-                        if rv < 0.0:
-                            mu = h * rv / (r2 + eta2)
-                            a += visc * monaghan_viscosity(alpha_c0, m_j, rho_i, rho_j, mu, grad_w)
-                            mu_max = wp.max(mu_max, -mu)
-                    if wp.static(sps):
-                        if j_fluid:
-                            a += m_j * ((sigma_i + sps_stress[j] / rho_j) * grad_w)
-                    if wp.static(use_xsph):
-                        if j_fluid:
-                            xs += xsph_velocity(m_j, rho_i, rho_j, v_ij, W(r))
+                    for image in range(wp.static(images)):
+                        if image == 0:
+                            if j == i:
+                                continue
+                        elif not near_plane:
+                            continue
+                        r_ij = wp.vec3(xi - image_point(pos[j], image))
+                        r2 = wp.dot(r_ij, r_ij)
+                        if r2 >= support2:
+                            continue
+                        r = wp.sqrt(r2)
+                        f = F(r)
+                        grad_w = f * r_ij
+                        if wp.static(kgc):
+                            grad_w = l_i * grad_w
+                        v_ij = vi - image_vector(vel[j], image)
+                        m_j = mass[j]
+                        rho_j = rho[j]
+                        d_rho += continuity(m_j, v_ij, grad_w)
+                        if wp.static(use_ddt):
+                            if is_fluid and j_fluid:
+                                rho_h = float(0.0)
+                                if wp.static(fourtakas):
+                                    rho_h = hydrostatic_density_difference(rho0_over_c0sq, gravity, r_ij)
+                                d_rho += density_diffusion(ddt_coef, rho_i, rho_j, rho_h, m_j, f, r2, eta2)
+                        a += pressure_gradient(m_j, p_i, press[j], rho_i, rho_j, grad_w)
+                        visc = float(1.0)
+                        if not (is_fluid and j_fluid):  # a fluid-wall pair, seen from either side
+                            visc = wp.static(wall_viscosity)
+                        if wp.static(laminar):
+                            a += visc * laminar_viscosity(four_nu, m_j, rho_i, rho_j, r_ij, v_ij, grad_w, r2, eta2)
+                        else:
+                            rv = wp.dot(v_ij, r_ij)
+                            if rv < 0.0:
+                                mu = h * rv / (r2 + eta2)
+                                a += visc * monaghan_viscosity(alpha_c0, m_j, rho_i, rho_j, mu, grad_w)
+                                mu_max = wp.max(mu_max, -mu)
+                        if wp.static(sps):
+                            if j_fluid:
+                                a += m_j * ((sigma_i + image_tensor(sps_stress[j], image) / rho_j) * grad_w)
+                        if wp.static(use_xsph):
+                            if j_fluid:
+                                xs += xsph_velocity(m_j, rho_i, rho_j, v_ij, W(r))
         drho[i] = d_rho
         if is_fluid:
             acc[i] = a + gravity
@@ -194,6 +200,7 @@ def make_shepard_kernel(s: Scheme):
     reach = s.cells_per_support
     support2 = s.support**2
     every = s.shepard_every
+    images, near, image_point, _, _ = s.mirror
 
     @wp.kernel(module="unique", enable_backward=False)
     def shepard_filter(
@@ -217,6 +224,7 @@ def make_shepard_kernel(s: Scheme):
         if kind[i] != FLUID:
             return
         xi = pos[i]
+        near_plane = near(xi)
         w0 = W(0.0)
         num = mass[i] * w0
         den = mass[i] / rho[i] * w0
@@ -224,14 +232,18 @@ def make_shepard_kernel(s: Scheme):
         for row in range(rows):
             start, end = neighbour_row(keys[i] % n_cells, row, reach, n_cells, nx, ny, nz, cell_start)
             for j in range(start, end):
-                if j == i:
-                    continue
-                r_ij = wp.vec3(xi - pos[j])
-                r2 = wp.dot(r_ij, r_ij)
-                if r2 < support2:
-                    w = W(wp.sqrt(r2))
-                    num += mass[j] * w
-                    den += mass[j] / rho[j] * w
+                for image in range(wp.static(images)):
+                    if image == 0:
+                        if j == i:
+                            continue
+                    elif not near_plane:
+                        continue
+                    r_ij = wp.vec3(xi - image_point(pos[j], image))
+                    r2 = wp.dot(r_ij, r_ij)
+                    if r2 < support2:
+                        w = W(wp.sqrt(r2))
+                        num += mass[j] * w
+                        den += mass[j] / rho[j] * w
         rho_out[i] = num / den
 
     @wp.kernel(module="unique", enable_backward=False)

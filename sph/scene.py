@@ -150,12 +150,17 @@ class Scene:
         Particle spacing [m].
     domain_lo, domain_hi : sequence of float
         Domain box [m]; particles leaving it are removed and counted.
+    symmetry_axis : int or None
+        Axis (0, 1, 2 for x, y, z) whose low face of the domain box is a plane of mirror
+        symmetry (:mod:`sph.mirror`): the scene holds the half on the box's side, every particle
+        strictly inside it, and the run stands for the whole symmetric flow. None: no plane.
     """
 
     dim: int
     dp: float
     domain_lo: tuple
     domain_hi: tuple
+    symmetry_axis: int | None = None
     fluid_positions: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     fluid_velocities: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     fluid_volumes: np.ndarray = field(default_factory=lambda: np.zeros(0))
@@ -176,6 +181,22 @@ class Scene:
             self.domain_hi = self.domain_hi[:2] + (self.dp,)
         if any(h <= l for l, h in zip(self.domain_lo, self.domain_hi)):
             raise SceneError(f"domain box is empty: lo={self.domain_lo}, hi={self.domain_hi}")
+        if self.symmetry_axis is not None and self.symmetry_axis not in range(self.dim):
+            raise SceneError(f"symmetry_axis must be one of {list(range(self.dim))} in {self.dim}D (got {self.symmetry_axis!r})")
+
+    @property
+    def mirror(self):
+        """(axis, coordinate [m]) of the symmetry plane, or None."""
+        if self.symmetry_axis is None:
+            return None
+        return self.symmetry_axis, self.domain_lo[self.symmetry_axis]
+
+    def _check_side(self, pos, what):
+        """Every point strictly on the simulated side of the symmetry plane (a point on the plane
+        would meet its own image at zero distance)."""
+        if self.mirror is not None and len(pos) and np.min(pos[:, self.mirror[0]]) <= self.mirror[1]:
+            axis = "xyz"[self.mirror[0]]
+            raise SceneError(f"{what} reach the symmetry plane {axis} = {self.mirror[1]:g} m: keep them at {axis} > {self.mirror[1]:g} m")
 
     def add_fluid(self, positions, velocities=None, volumes=None, densities=None) -> None:
         """Add fluid particles: positions (N, dim) [m], velocities (N, dim) [m/s], volumes (N,)
@@ -187,6 +208,7 @@ class Scene:
             raise SceneError("fluid volumes need one entry per particle")
         self._check_finite(pos, "fluid positions")
         self._check_finite(vel, "fluid velocities")
+        self._check_side(pos, "fluid positions")
         self.fluid_positions = np.concatenate([self.fluid_positions, pos])
         self.fluid_velocities = np.concatenate([self.fluid_velocities, vel])
         self.fluid_volumes = np.concatenate([self.fluid_volumes, vol])
@@ -203,6 +225,7 @@ class Scene:
         if nrm.shape != pos.shape or len(vol) != len(pos):
             raise SceneError(f"body {name!r}: positions, normals and volumes must have the same length")
         self._check_finite(pos, f"body {name!r} positions")
+        self._check_side(pos, f"body {name!r} positions")
         if any(b.name == name for b in self.bodies):
             raise SceneError(f"body name {name!r} is used twice")
         body = Body(name, pos, nrm, vol, motion, track_force, axis.get("torque_axis_point"), axis.get("torque_axis"))
@@ -215,7 +238,10 @@ class Scene:
         if not (np.isfinite(duration) and duration > 0):
             raise SceneError(f"inlet duration must be > 0 (got {duration})")
         c = _pad(np.asarray(inlet.centre, float)[None, :])[0]
-        if np.any(c <= np.asarray(self.domain_lo)) or np.any(c >= np.asarray(self.domain_hi)):
+        below = c <= np.asarray(self.domain_lo)
+        if self.mirror is not None:  # an inlet may sit on the symmetry plane, its half inside
+            below[self.mirror[0]] = c[self.mirror[0]] < self.mirror[1]
+        if np.any(below) or np.any(c >= np.asarray(self.domain_hi)):
             raise SceneError(f"inlet centre {tuple(c)} lies outside the domain box")
         self.inlets.append((inlet, float(duration)))
 

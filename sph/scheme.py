@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import warp as wp
 
 from sph.eos import tait_stiffness
+from sph.mirror import mirror_functions
 from sph.settings import ArtificialViscosity, Physics
 
 
@@ -49,9 +50,11 @@ class Scheme:
     kernel_correction: bool
     sps: bool
     cells_per_support: int
+    mirror_axis: int = -1  # the axis normal to a plane of symmetry; -1: none
+    mirror_plane: float = 0.0  # its coordinate [m]
 
     @classmethod
-    def from_physics(cls, physics: Physics, dim: int, dp: float, moving: bool, tracked: bool) -> "Scheme":
+    def from_physics(cls, physics: Physics, dim: int, dp: float, moving: bool, tracked: bool, mirror=None) -> "Scheme":
         g = physics.gravity if physics.gravity is not None else ((0.0, -9.81, 0.0) if dim == 2 else (0.0, 0.0, -9.81))
         if dim == 2:
             g = (g[0], g[1], 0.0)
@@ -90,6 +93,8 @@ class Scheme:
             kernel_correction=physics.kernel_correction,
             sps=not isinstance(visc, ArtificialViscosity) and visc.sps,
             cells_per_support=physics.cells_per_support,
+            mirror_axis=-1 if mirror is None else int(mirror[0]),
+            mirror_plane=0.0 if mirror is None else float(mirror[1]),
         )
 
     def __post_init__(self):
@@ -115,6 +120,11 @@ class Scheme:
     def cell(self) -> float:
         """Cell edge of the neighbour grid [m]: the support over ``cells_per_support``."""
         return self.support / self.cells_per_support
+
+    @property
+    def mirror(self):
+        """Warp functions of the symmetry plane (:func:`sph.mirror.mirror_functions`)."""
+        return mirror_functions(self.mirror_axis, self.mirror_plane, self.support)
 
     @property
     def laminar(self) -> bool:

@@ -25,6 +25,7 @@ from sph.health import N_CODES, diagnose, interior_flags, make_health_kernel, ma
 from sph.integrator import REDUCE_CHUNK, advance_clock, make_symplectic_kernels, make_time_step_kernel, reduce_rates
 from sph.inlets import InletTables, advance_inlets, apply_outlets, inlet_buffer, spawn_from_inlets
 from sph.interaction import make_eos_kernel, make_interaction_kernel, make_shepard_kernel
+from sph.mirror import make_reflection_kernel, whole_body_loads
 from sph.neighbours import FLUID, INLET_FIRST, REMOVED, CellGrid, CellList
 from sph.results import BodyLoads, Fields
 from sph.scene import Scene, SceneError
@@ -70,10 +71,10 @@ class Solver:
         self.device = wp.get_device(device)
         moving = any(b.motion is not None for b in scene.bodies)
         tracked = any(b.track_force for b in scene.bodies)
-        self.scheme = s = Scheme.from_physics(physics, scene.dim, scene.dp, moving, tracked)
+        self.scheme = s = Scheme.from_physics(physics, scene.dim, scene.dp, moving, tracked, scene.mirror)
         self.n_boundary = scene.n_boundary  # after each sort the boundary particles occupy [0, n_boundary)
         self.inlet_layers = int(np.ceil(s.support / scene.dp)) + 1
-        self._buffers = [inlet_buffer(inlet, scene.dim, scene.dp, inlet.layers or self.inlet_layers) for inlet, _ in scene.inlets]
+        self._buffers = [inlet_buffer(inlet, scene.dim, scene.dp, inlet.layers or self.inlet_layers, scene.mirror) for inlet, _ in scene.inlets]
         self.n_initial = scene.n_fluid + scene.n_boundary + sum(len(b[0]) for b in self._buffers)
         reserve = 0
         for (inlet, duration), (pos, _, _) in zip(scene.inlets, self._buffers):
@@ -195,6 +196,7 @@ class Solver:
         self.k_shepard = make_shepard_kernel(s) if s.shepard_every > 0 else None
         self.k_correction = make_kernel_correction_kernel(s) if s.kernel_correction else None
         self.k_sps = make_sps_stress_kernel(s) if s.sps else None
+        self.k_reflect = make_reflection_kernel(*self.scene.mirror) if self.scene.mirror is not None else None
         # kernels launched from several threads are loaded (compiled) once, up front
         for kernel in (self.k_interaction, self.k_wall, self.k_correction, self.k_sps):
             if kernel is not None and self._pool is not None:
@@ -273,7 +275,8 @@ class Solver:
 
     def step(self):
         """One symplectic step: sort by cell, rates at n, dt, predictor, rates at n+1/2,
-        corrector, body loads, outlets and inlets, density filter, health checks, clock."""
+        corrector (and reflection at a symmetry plane), body loads, outlets and inlets, density
+        filter, health checks, clock."""
         state = [self.kind, self.pos, self.vel, self.rho, self.acc, self.drho, self.xsph, self.pos_n, self.vel_n, self.rho_n]
         self.cells.sort(self.pos, self.kind, self._sorted, self.health_count, self.health_first)
         self._evaluate_rates()
@@ -285,6 +288,8 @@ class Solver:
         self._move_inlets(0.5, 0.5)
         self._evaluate_rates()
         self._launch(self.k_corrector, [self.dt, self.step_count, *state])
+        if self.k_reflect is not None:
+            self._launch(self.k_reflect, [self.kind, self.pos, self.vel])
         self._move_bodies(1.0)
         self._move_inlets(1.0, 0.5)
         self._body_loads()
@@ -477,12 +482,16 @@ class Solver:
         )
 
     def body_loads(self) -> BodyLoads:
-        """Force and torque time series of the tracked bodies."""
+        """Force and torque time series of the tracked bodies (with a symmetry plane, of each
+        body and its mirror image: :func:`sph.mirror.whole_body_loads`)."""
         t = np.concatenate(self._series_t) if self._series_t else np.zeros(0)
         dt = np.concatenate(self._series_dt) if self._series_dt else np.zeros(0)
         nb = max(self.n_bodies, 1)
         f = np.concatenate(self._series_f) if self._series_f else np.zeros((len(t), nb, 3))
         m = np.concatenate(self._series_m) if self._series_m else np.zeros((len(t), nb, 3))
         names = [b.name for b in self.scene.bodies]
+        if self.scene.mirror is not None and len(t):
+            points = np.array([b.axis_point for b in self.scene.bodies] or [(0.0, 0.0, 0.0)], float)
+            f, m = whole_body_loads(f, m, points[None, : f.shape[1]], *self.scene.mirror)
         axes = np.array([b.axis for b in self.scene.bodies]) if self.scene.bodies else np.zeros((0, 3))
         return BodyLoads(time=t, dt=dt, names=names, force=f[:, : self.n_bodies], torque=m[:, : self.n_bodies], axes=axes)

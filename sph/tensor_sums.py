@@ -28,6 +28,7 @@ def make_tensor_sum_kernel(s: Scheme, pair, finish):
     rows = n_rows(s.dim, s.cells_per_support)
     reach = s.cells_per_support
     support2 = s.support**2
+    images, near, image_point, image_vector, _ = s.mirror
 
     @wp.kernel(module="unique", enable_backward=False)
     def tensor_sum(
@@ -48,6 +49,7 @@ def make_tensor_sum_kernel(s: Scheme, pair, finish):
         if kind[i] != FLUID:
             return
         xi = pos[i]
+        near_plane = near(xi)
         vi = vel[i]
         n_cells = nx * ny * nz
         cell = keys[i] % n_cells
@@ -56,12 +58,16 @@ def make_tensor_sum_kernel(s: Scheme, pair, finish):
             for row in range(rows):
                 start, end = neighbour_row(cell, row, reach, n_cells * (1 - reg), nx, ny, nz, cell_start)
                 for j in range(start, end):
-                    if j == i:
-                        continue
-                    r_ij = wp.vec3(xi - pos[j])
-                    r2 = wp.dot(r_ij, r_ij)
-                    if r2 < support2:
-                        m += pair(r_ij, vel[j] - vi, mass[j] / rho[j], F(wp.sqrt(r2)) * r_ij)
+                    for image in range(wp.static(images)):
+                        if image == 0:
+                            if j == i:
+                                continue
+                        elif not near_plane:
+                            continue
+                        r_ij = wp.vec3(xi - image_point(pos[j], image))
+                        r2 = wp.dot(r_ij, r_ij)
+                        if r2 < support2:
+                            m += pair(r_ij, image_vector(vel[j], image) - vi, mass[j] / rho[j], F(wp.sqrt(r2)) * r_ij)
         out[i] = finish(m)
 
     return tensor_sum

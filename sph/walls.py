@@ -39,6 +39,7 @@ def make_adami_wall_kernel(s: Scheme):
     moving = s.moving_bodies
     rho0 = s.rho0
     tension = s.wall_tension
+    images, near, image_point, _, _ = s.mirror
 
     @wp.kernel(module="unique", enable_backward=False)
     def adami_wall_state(
@@ -60,6 +61,7 @@ def make_adami_wall_kernel(s: Scheme):
         if kind[i] < 0:
             return
         xi = pos[i]
+        near_plane = near(xi)
         sum_w = float(0.0)
         sum_pw = float(0.0)
         sum_rrw = wp.vec3(0.0)
@@ -67,13 +69,16 @@ def make_adami_wall_kernel(s: Scheme):
         for row in range(rows):
             start, end = neighbour_row(keys[i] % n_cells, row, reach, n_cells, nx, ny, nz, cell_start)
             for j in range(start, end):
-                r_wf = wp.vec3(xi - pos[j])
-                r2 = wp.dot(r_wf, r_wf)
-                if r2 < support2:
-                    w = W(wp.sqrt(r2))
-                    sum_w += w
-                    sum_pw += press[j] * w
-                    sum_rrw += rho[j] * w * r_wf
+                for image in range(wp.static(images)):
+                    if image == 1 and not near_plane:
+                        continue
+                    r_wf = wp.vec3(xi - image_point(pos[j], image))
+                    r2 = wp.dot(r_wf, r_wf)
+                    if r2 < support2:
+                        w = W(wp.sqrt(r2))
+                        sum_w += w
+                        sum_pw += press[j] * w
+                        sum_rrw += rho[j] * w * r_wf
         p = float(0.0)
         if sum_w > 0.0:
             body_force = gravity

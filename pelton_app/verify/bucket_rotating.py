@@ -213,7 +213,7 @@ def make_bucket(preset, bucket, jet_diameter):
 
 def prepare(dp=None, device="cpu", walls="adami", dim=None, *, preset="double-cup", bucket=None, phi=PHI, rpm=None, jet_speed=JET_SPEED,
             jet_diameter=JET_DIAMETER, pitch_ratio=PITCH_RATIO, n_buckets=None, sector=1, profile="uniform", alpha=ALPHA,
-            c0_factor=C0_FACTOR, t_end=None, physics=None, name=NAME):
+            c0_factor=C0_FACTOR, t_end=None, symmetry_plane=False, physics=None, name=NAME):
     """Set up buckets on the pitch circle under a jet.
 
     Parameters
@@ -244,6 +244,10 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, preset="double-cu
     t_end : float, optional
         Simulated time [s]; None: 2D :data:`RELATIVE_PASSES` transits, 3D until the last bucket
         has left the jet and its water has cleared it.
+    symmetry_plane : bool, optional
+        3D only: simulate the half x > 0 with the splitter plane x = 0, which holds the jet axis
+        and is normal to the runner axis, as a mirror (:mod:`sph.mirror`); torques are the whole
+        buckets', the momentum balance reads the particles with their images.
     physics : dict, optional
         Overrides of the scheme's settings.
 
@@ -261,6 +265,10 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, preset="double-cu
     b = make_bucket(preset, bucket, jet_diameter)
     if dim == 3 and not b.splitter:
         raise VerifyInputError("the 3D rotating case needs a double-cup bucket (preset double-cup)")
+    if not isinstance(symmetry_plane, bool):
+        raise VerifyInputError(f"symmetry_plane must be true or false (got {symmetry_plane!r})")
+    if symmetry_plane and dim != 3:
+        raise VerifyInputError("symmetry_plane needs dim = 3 (the 3D buckets' splitter plane x = 0)")
     overrides = tank.physics_overrides(physics)
     inlet_profile = jet_profile(profile, jet_speed, jet_diameter)
     R = 0.5 * pitch_ratio * jet_diameter
@@ -270,18 +278,20 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, preset="double-cu
     u = phi * jet_speed
     omega = u / R
     scheme = tank.physics(walls, c0_factor * jet_speed, alpha, bucket_scene.wall_settings(overrides)).replace(gravity=(0.0, 0.0, 0.0))
-    builder = _translating_section if dim == 2 else _rotating_buckets
-    scene, layout = builder(b, dp, jet_diameter, inlet_profile, R, omega, z, sector, t_end)
+    if dim == 2:
+        scene, layout = _translating_section(b, dp, jet_diameter, inlet_profile, R, omega, z, sector, t_end)
+    else:
+        scene, layout = _rotating_buckets(b, dp, jet_diameter, inlet_profile, R, omega, z, sector, t_end, symmetry_plane)
     inputs = dict(name=name, dim=dim, dp=dp, walls=walls, preset=preset, phi=phi, jet_speed=jet_speed, jet_diameter=jet_diameter,
                   pitch_ratio=pitch_ratio, n_buckets=z, sector=sector if dim == 3 else 1, profile=profile, alpha=alpha,
-                  c0_factor=c0_factor, R=R, omega=omega, u=u)
+                  c0_factor=c0_factor, symmetry_plane=symmetry_plane, R=R, omega=omega, u=u)
 
     previous = {}
 
     def sample(solver):
         f = solver.fields()
         out = _relative_outflow(f, layout, b, dp, dim, jet_diameter)
-        now = _compact(f)
+        now = _compact(f, symmetry_plane)
         balance = _balance_torque(previous.get("fields"), now, layout) if previous else math.nan
         previous["fields"] = now
         return {"t_s": solver.time, "torque_Nm": _recent_torque(solver, layout), "torque_balance_Nm": balance, "outflow_angle_deg": out.angle_deg,
@@ -350,14 +360,19 @@ def _translating_section(b, dp, d, profile, R, omega, z, sector, t_end):
     return scene, layout
 
 
-def _rotating_buckets(b, dp, d, profile, R, omega, z, sector, t_end):
-    """3D: ``sector`` buckets on the pitch circle about the x axis through (0, 0, −R), the jet on x = z = 0."""
+def _rotating_buckets(b, dp, d, profile, R, omega, z, sector, t_end, half=False):
+    """3D: ``sector`` buckets on the pitch circle about the x axis through (0, 0, −R), the jet on
+    x = z = 0 (``half``: the side x > 0, the splitter plane a mirror; the wall lattice, at
+    (k + 1/2) dp, has no particle on it)."""
     from geometry.particles import boundary_particles_mesh
     from sph import Motion, Scene
 
     layers = tank.wall_layers()
     thick = dataclasses.replace(b, wall_thickness=max(b.wall_thickness, layers * dp))
     ps = boundary_particles_mesh(thick.solid(), dp, layers, fluid_side="front")
+    if half:
+        keep = ps.positions[:, 0] > 0.0
+        ps = SimpleNamespace(positions=ps.positions[keep], normals=ps.normals[keep], volumes=ps.volumes[keep])
     centre = np.array([0.0, 0.0, -R])
     pitch = 2.0 * math.pi / z
     # the bucket starts where it is just clear of the jet, upstream (scanned in steps of 0.25 deg)
@@ -386,8 +401,10 @@ def _rotating_buckets(b, dp, d, profile, R, omega, z, sector, t_end):
     lo = np.minimum(swept.min(axis=0), -jet_box) - margin
     hi = np.maximum(swept.max(axis=0), jet_box) + margin
     hi[1] = max(hi[1], top + (math.ceil(2.0 * tank.H_OVER_DP) + 4) * dp)
-    inlet, column, column_vel, column_vol = bucket_scene.jet(3, dp, d, profile, top, lo[1] + 2.0 * dp)
-    scene = Scene(dim=3, dp=dp, domain_lo=tuple(lo), domain_hi=tuple(hi))
+    if half:
+        lo[0] = 0.0
+    inlet, column, column_vel, column_vol = bucket_scene.jet(3, dp, d, profile, top, lo[1] + 2.0 * dp, mirror=(0, 0.0) if half else None)
+    scene = Scene(dim=3, dp=dp, domain_lo=tuple(lo), domain_hi=tuple(hi), symmetry_axis=0 if half else None)
     scene.add_fluid(column, velocities=column_vel, volumes=column_vol)
     names = []
     for k, a in enumerate(angles):
@@ -420,10 +437,17 @@ def _recent_torque(solver, layout):
     return float((total * loads.dt[recent]).sum() / max(loads.dt[recent].sum(), 1e-300))
 
 
-def _compact(f):
-    """The fluid's ids, positions, velocities, masses and the time at one instant (columns 0, 1-3, 4-6, 7, 8)."""
+def _compact(f, mirrored=False):
+    """The fluid's ids, positions, velocities, masses and the time at one instant (columns 0, 1-3, 4-6, 7, 8);
+    ``mirrored``: with the images in the plane x = 0 (ids -1 - id)."""
     fluid = f.fluid
-    return np.concatenate([f.pid[fluid, None].astype(float), f.position[fluid], f.velocity[fluid], f.mass[fluid, None], np.full((int(fluid.sum()), 1), f.time)], axis=1)
+    a = np.concatenate([f.pid[fluid, None].astype(float), f.position[fluid], f.velocity[fluid], f.mass[fluid, None], np.full((int(fluid.sum()), 1), f.time)], axis=1)
+    if not mirrored:
+        return a
+    image = a.copy()
+    image[:, 0] = -1.0 - image[:, 0]
+    image[:, [1, 4]] *= -1.0
+    return np.vstack([a, image])
 
 
 def _bucket_frame(x, v, layout, t, k):
@@ -545,7 +569,7 @@ def _summarise(solver, series, inputs, layout, b, profile, device):
     return VerifyResult.of_run(
         inputs["name"], METRIC, REFERENCE, error, solver, device, len(final.pid),
         extras={
-            "dim": dim, "walls": inputs["walls"], "dp": inputs["dp"], "dj_over_dp": d / inputs["dp"], "preset": inputs["preset"],
+            "dim": dim, "walls": inputs["walls"], "dp": inputs["dp"], "symmetry_plane": inputs["symmetry_plane"], "dj_over_dp": d / inputs["dp"], "preset": inputs["preset"],
             "phi": phi, "jet_speed_m_s": vj, "jet_diameter_m": d, "pitch_diameter_m": 2.0 * inputs["R"], "n_buckets": inputs["n_buckets"],
             "sector": inputs["sector"], "omega_rad_s": omega, "speed_rpm": omega * 30.0 / math.pi, "profile": inputs["profile"],
             "c0_over_Vj": inputs["c0_factor"], "alpha": inputs["alpha"], "window_s": list(window),

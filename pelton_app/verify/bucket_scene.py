@@ -76,8 +76,22 @@ def section_walls(bucket, dp, layers):
     return boundary_particles_polyline(outline, dp, layers, closed=True, fluid_side="left")
 
 
-def extruded_walls(bucket, dp, layers):
+def extruded_walls(bucket, dp, layers, half=False):
     """The section's boundary particles repeated along z over the bucket length (3D).
+
+    Parameters
+    ----------
+    bucket : geometry.bucket.ThreeCylinderBucket
+        The bucket.
+    dp : float
+        Particle spacing [m].
+    layers : int
+        Layers beneath the wetted curve.
+    half : bool, optional
+        Only the half z > 0, for a symmetry plane at z = 0 (:mod:`sph.mirror`): the layers at
+        z = (k + 1/2) dp over the whole spacings that fit in half the length, the mirror images
+        of which are the other half. Where the whole length holds an even number of spacings
+        this is the same lattice as the whole bucket's.
 
     Returns
     -------
@@ -89,15 +103,19 @@ def extruded_walls(bucket, dp, layers):
         dp^3 [m^3].
     """
     ps = section_walls(bucket, dp, layers)
-    n = max(int(math.floor(bucket.length / dp + 1e-9)), 1)
-    z = (np.arange(n) + 0.5) * dp - 0.5 * n * dp
+    if half:
+        z = (np.arange(max(int(math.floor(0.5 * bucket.length / dp + 1e-9)), 1)) + 0.5) * dp
+    else:
+        n = max(int(math.floor(bucket.length / dp + 1e-9)), 1)
+        z = (np.arange(n) + 0.5) * dp - 0.5 * n * dp
+    n = len(z)
     m = len(ps.positions)
     positions = np.column_stack([np.tile(ps.positions, (n, 1)), np.repeat(z, m)])
     normals = np.column_stack([np.tile(ps.normals, (n, 1)), np.zeros(n * m)])
     return positions, normals, np.full(n * m, dp**3)
 
 
-def jet(dim, dp, diameter, profile, plane_y, front_y, ramp=0.0, axis_x=0.0):
+def jet(dim, dp, diameter, profile, plane_y, front_y, ramp=0.0, axis_x=0.0, mirror=None):
     """The jet along −y on the axis x = ``axis_x``: its inlet at height ``plane_y`` and a column below it.
 
     Parameters
@@ -118,6 +136,9 @@ def jet(dim, dp, diameter, profile, plane_y, front_y, ramp=0.0, axis_x=0.0):
         Ramp-up time of the inlet speed [s].
     axis_x : float, optional
         x of the jet axis [m].
+    mirror : tuple, optional
+        (axis, coordinate) of a symmetry plane through the jet axis: the column's half on its
+        high side (:func:`sph.inlets.inlet_buffer`).
 
     Returns
     -------
@@ -144,7 +165,7 @@ def jet(dim, dp, diameter, profile, plane_y, front_y, ramp=0.0, axis_x=0.0):
     front_centre[1] = front_y
     front = Inlet(centre=tuple(front_centre), direction=tuple(down), diameter=diameter, profile=profile)
     # the buffer of an inlet at the front, stacked upstream: the column up to the inlet plane
-    column, radii, site_volume = inlet_buffer(front, dim, dp, layers)
+    column, radii, site_volume = inlet_buffer(front, dim, dp, layers, mirror)
     speed = profile(radii) if ramp == 0.0 else np.zeros(len(radii))
     return inlet, column[:, :dim], speed[:, None] * down[None, :], np.full(len(column), site_volume)
 

@@ -157,7 +157,7 @@ def jet_profile(profile, jet_speed):
     return measured.scaled(max(measured.v) * jet_speed / JET_SPEED)
 
 
-def prepare(dp=None, device="cpu", walls="adami", dim=None, *, profile="measured", jet_speed=JET_SPEED, alpha=ALPHA, c0_factor=C0_FACTOR, t_end=T_END, physics=None):
+def prepare(dp=None, device="cpu", walls="adami", dim=None, *, profile="measured", jet_speed=JET_SPEED, alpha=ALPHA, c0_factor=C0_FACTOR, t_end=T_END, symmetry_plane=False, physics=None):
     """Set up the jet in the static bucket.
 
     Parameters
@@ -181,6 +181,10 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, profile="measured
         Speed of sound over U0 [-].
     t_end : float, optional
         Simulated time [s]; the averaging window is its second half.
+    symmetry_plane : bool, optional
+        3D only: simulate the half z > 0 with the jet plane z = 0 as a mirror (:mod:`sph.mirror`),
+        the bucket and the jet being symmetric about it; loads are the whole bucket's, the film
+        and the probes read the particles with their images.
     physics : dict, optional
         Overrides of the scheme's settings (:func:`pelton_app.verify.tank.physics_overrides`).
 
@@ -201,6 +205,11 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, profile="measured
     if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end >= 4 * OUTPUT_DT):
         raise VerifyInputError(f"t_end must be a time in seconds of at least {4 * OUTPUT_DT:g} s (got {t_end!r})")
     c0_factor = tank.check_c0_factor(c0_factor)
+    if not isinstance(symmetry_plane, bool):
+        raise VerifyInputError(f"symmetry_plane must be true or false (got {symmetry_plane!r})")
+    if symmetry_plane and dim != 3:
+        raise VerifyInputError("symmetry_plane needs dim = 3: the 2D section has no symmetry plane across it")
+    mirror = (2, 0.0) if symmetry_plane else None
     inlet_profile = jet_profile(profile, jet_speed)
     overrides = tank.physics_overrides(physics)
 
@@ -211,19 +220,19 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, profile="measured
         ps = bucket_scene.section_walls(bucket, dp, layers)
         wall_pos, wall_normals, wall_volumes = ps.positions, ps.normals, ps.volumes
     else:
-        wall_pos, wall_normals, wall_volumes = bucket_scene.extruded_walls(bucket, dp, layers)
+        wall_pos, wall_normals, wall_volumes = bucket_scene.extruded_walls(bucket, dp, layers, half=symmetry_plane)
     edge, lip = bucket.inlet_edge, bucket.lip
     plane_y = edge[1] + INLET_HEIGHT * d
-    inlet, column, column_vel, column_vol = bucket_scene.jet(dim, dp, d, inlet_profile, plane_y, edge[1], axis_x=EDGE_CLEARANCE * dp)
+    inlet, column, column_vel, column_vol = bucket_scene.jet(dim, dp, d, inlet_profile, plane_y, edge[1], axis_x=EDGE_CLEARANCE * dp, mirror=mirror)
 
     margin = (layers + 2) * dp
     buffer_top = plane_y + (math.ceil(2.0 * tank.H_OVER_DP) + 4) * dp
     lo = [-0.5 * d - 1.5 * d, float(wall_pos[:, 1].min()) - margin]
     hi = [lip[0] + 1.0 * d, buffer_top]
     if dim == 3:
-        lo.append(-0.5 * bucket.length - 0.5 * d)
+        lo.append(0.0 if symmetry_plane else -0.5 * bucket.length - 0.5 * d)
         hi.append(0.5 * bucket.length + 0.5 * d)
-    scene = Scene(dim=dim, dp=dp, domain_lo=tuple(lo), domain_hi=tuple(hi))
+    scene = Scene(dim=dim, dp=dp, domain_lo=tuple(lo), domain_hi=tuple(hi), symmetry_axis=None if mirror is None else mirror[0])
     scene.add_fluid(column, velocities=column_vel, volumes=column_vol)
     scene.add_body("bucket", wall_pos, wall_normals, wall_volumes)
     scene.add_inlet(inlet, duration=t_end)
@@ -261,13 +270,13 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, profile="measured
             "outflow_strays": out.excluded,
             "fluid_particles": int(np.count_nonzero(fluid)),
             "cp_wall": p / rho_u2,
-            "film_m": _film(f, probe, h, dim),
+            "film_m": _film(f, probe, h, dim, symmetry_plane),
         }
 
     def summarise(solver, series):
-        return _summarise(solver, series, dict(dim=dim, walls=walls, dp=dp, profile=profile, jet_speed=u0, alpha=alpha, c0_factor=c0_factor, t_end=t_end), probe, inlet_profile, device)
+        return _summarise(solver, series, dict(dim=dim, walls=walls, dp=dp, profile=profile, jet_speed=u0, alpha=alpha, c0_factor=c0_factor, t_end=t_end, symmetry_plane=symmetry_plane), probe, inlet_profile, device)
 
-    settings = {"dp": dp, "dim": dim, "walls": walls, "profile": profile, "jet_speed": u0, "alpha": alpha, "c0_factor": c0_factor, "t_end": t_end}
+    settings = {"dp": dp, "dim": dim, "walls": walls, "profile": profile, "jet_speed": u0, "alpha": alpha, "c0_factor": c0_factor, "t_end": t_end, "symmetry_plane": symmetry_plane}
     return Prepared(NAME, scene, scheme, float(t_end), OUTPUT_DT, sample, summarise, settings)
 
 
@@ -304,13 +313,18 @@ def _centreline_probe(bucket, wall_pos, dp, dim):
     )
 
 
-def _film(f, probe, h, dim):
-    """Film thickness at the centreline stations [m], from the particles near the plane z = 0."""
+def _film(f, probe, h, dim, symmetry_plane=False):
+    """Film thickness at the centreline stations [m], from the particles near the plane z = 0
+    (with a symmetry plane there, the particles and their mirror images)."""
     from analysis.film import film_thickness
 
     if dim == 3:
         near = np.abs(f.position[:, 2]) < 2.5 * h
-        f = SimpleNamespace(dim=3, position=f.position[near], density=f.density[near], mass=f.mass[near], kind=f.kind[near])
+        position, density, mass, kind = f.position[near], f.density[near], f.mass[near], f.kind[near]
+        if symmetry_plane:
+            position = np.vstack([position, position * np.array([1.0, 1.0, -1.0])])
+            density, mass, kind = (np.concatenate([a, a]) for a in (density, mass, kind))
+        f = SimpleNamespace(dim=3, position=position, density=density, mass=mass, kind=kind)
     return film_thickness(f, probe.stations, probe.normals, h, kinds=(-1, 0), max_thickness=1.5 * DIAMETER)
 
 
@@ -403,6 +417,7 @@ def _summarise(solver, series, inputs, probe, inlet_profile, device):
             "walls": inputs["walls"],
             "dp": dp,
             "dj_over_dp": DIAMETER / dp,
+            "symmetry_plane": inputs["symmetry_plane"],
             "profile": inputs["profile"],
             "jet_speed_m_s": u0,
             "c0_over_U0": inputs["c0_factor"],

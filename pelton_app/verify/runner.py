@@ -53,11 +53,11 @@ SUMMARY = "efficiency against phi of a runner sector (3D) or moving bucket secti
 def prepare(dp=None, device="cpu", walls="adami", dim=None, *, preset="double-cup", bucket=None, phi=bucket_rotating.PHI, rpm=None,
             jet_speed=bucket_rotating.JET_SPEED, jet_diameter=bucket_rotating.JET_DIAMETER, pitch_ratio=bucket_rotating.PITCH_RATIO,
             n_buckets=None, sector=SECTOR, profile="uniform", alpha=bucket_rotating.ALPHA, c0_factor=bucket_rotating.C0_FACTOR,
-            t_end=None, physics=None):
+            t_end=None, symmetry_plane=False, physics=None):
     """One operating point of the runner sector (see :func:`pelton_app.verify.bucket_rotating.prepare`)."""
     return bucket_rotating.prepare(dp, device, walls, dim, preset=preset, bucket=bucket, phi=phi, rpm=rpm, jet_speed=jet_speed, jet_diameter=jet_diameter,
                                    pitch_ratio=pitch_ratio, n_buckets=n_buckets, sector=sector, profile=profile, alpha=alpha,
-                                   c0_factor=c0_factor, t_end=t_end, physics=physics, name=NAME)
+                                   c0_factor=c0_factor, t_end=t_end, symmetry_plane=symmetry_plane, physics=physics, name=NAME)
 
 
 def peak_of_parabola(phi, eta):

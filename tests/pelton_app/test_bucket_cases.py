@@ -45,6 +45,41 @@ def test_static_bucket_reports_the_contract_and_the_comparison(static_2d):
     assert {c["name"] for c in d["curves"]} == {"cp_theta", "film", "outflow"}
 
 
+def test_static_bucket_half_with_its_jet_plane_as_mirror_gives_the_whole_answer():
+    """3D at dp = 6 mm (the 0.1 m bucket is 16 spacings long, so the half's wall lattice is the
+    whole one's half) for 4 ms, the jet just past the cup's bottom: the half run with the mirror
+    carries half the particles and reads the whole bucket's force and wall pressure to float32
+    round-off of the sums (relative 1e-4 leaves room for the summation order's drift over ~400
+    steps; at 6 mm the half ran 1.7 times faster here)."""
+    half = bucket_static.run(dp=0.006, dim=3, t_end=0.004, symmetry_plane=True)
+    whole = bucket_static.run(dp=0.006, dim=3, t_end=0.004)
+    assert half.extras["symmetry_plane"] and not whole.extras["symmetry_plane"]
+    assert half.particles * 2 == whole.particles
+    assert half.steps == whole.steps
+    assert half.extras["force_jet_N"] == pytest.approx(whole.extras["force_jet_N"], rel=1e-4)
+    assert half.error == pytest.approx(whole.error, rel=1e-4)
+
+
+def test_rotating_bucket_half_with_its_splitter_plane_as_mirror_gives_the_whole_torque():
+    """The double cup turning about the x axis, normal to its splitter plane x = 0, which holds
+    the jet: at d_j/dp = 6 for 6 ms (the jet on the bucket) the half with the mirror carries half
+    the particles and reads the whole bucket's torque and the particles' momentum-balance torque
+    (with the images) to round-off (1e-4 as above)."""
+    half = bucket_rotating.run(dp=0.006, dim=3, t_end=0.006, symmetry_plane=True)
+    whole = bucket_rotating.run(dp=0.006, dim=3, t_end=0.006)
+    assert half.particles * 2 == whole.particles and half.steps == whole.steps
+    assert whole.extras["torque_nm"] > 0.0
+    assert half.extras["torque_nm"] == pytest.approx(whole.extras["torque_nm"], rel=1e-4)
+    assert half.extras["torque_balance_nm"] == pytest.approx(whole.extras["torque_balance_nm"], rel=1e-4)
+
+
+@pytest.mark.parametrize("module", [bucket_static, bucket_rotating])
+@pytest.mark.parametrize("kwargs, key", [({"dim": 2, "symmetry_plane": True}, "needs dim = 3"), ({"dim": 3, "symmetry_plane": 1}, "true or false")])
+def test_bucket_cases_refuse_a_symmetry_plane_they_cannot_have(module, kwargs, key):
+    with pytest.raises(VerifyInputError, match=key):
+        module.prepare(**kwargs)
+
+
 def test_rotating_bucket_torques_agree_and_efficiency_is_bounded():
     """The body torque and the particles' angular-momentum balance measure the same exchange
     (10 %: the balance is sampled over 0.5 ms write intervals, a fraction of the filling of the
