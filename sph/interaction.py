@@ -69,7 +69,7 @@ def make_interaction_kernel(s: Scheme):
     tracked = s.tracked_bodies
     kgc = s.kernel_correction
     sps = s.sps
-    images, near, image_point, image_vector, image_tensor = s.mirror
+    images, near, separation, image_vector, image_tensor = s.mirror
 
     @wp.kernel(module="unique", enable_backward=False)
     def interaction(
@@ -134,12 +134,7 @@ def make_interaction_kernel(s: Scheme):
                 start, end = neighbour_row(cell, row, reach, n_cells * (1 - reg), nx, ny, nz, cell_start)
                 for j in range(start, end):
                     for image in range(wp.static(images)):
-                        if image == 0:
-                            if j == i:
-                                continue
-                        elif not near_plane:
-                            continue
-                        r_ij = wp.vec3(xi - image_point(pos[j], image))
+                        r_ij = separation(xi, pos[j], image, j == i, near_plane)
                         r2 = wp.dot(r_ij, r_ij)
                         if r2 >= support2:
                             continue
@@ -200,7 +195,7 @@ def make_shepard_kernel(s: Scheme):
     reach = s.cells_per_support
     support2 = s.support**2
     every = s.shepard_every
-    images, near, image_point, _, _ = s.mirror
+    images, near, separation, _, _ = s.mirror
 
     @wp.kernel(module="unique", enable_backward=False)
     def shepard_filter(
@@ -233,12 +228,7 @@ def make_shepard_kernel(s: Scheme):
             start, end = neighbour_row(keys[i] % n_cells, row, reach, n_cells, nx, ny, nz, cell_start)
             for j in range(start, end):
                 for image in range(wp.static(images)):
-                    if image == 0:
-                        if j == i:
-                            continue
-                    elif not near_plane:
-                        continue
-                    r_ij = wp.vec3(xi - image_point(pos[j], image))
+                    r_ij = separation(xi, pos[j], image, j == i, near_plane)
                     r2 = wp.dot(r_ij, r_ij)
                     if r2 < support2:
                         w = W(wp.sqrt(r2))

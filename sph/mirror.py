@@ -41,6 +41,10 @@ from sph.neighbours import FLUID
 
 wp.set_module_options({"enable_backward": False})
 
+FAR = 1.0e18
+"""Separation [m] per axis that :func:`mirror_functions`' ``separation`` returns for a pair not
+to visit: beyond any kernel support, and its square (3e36) still finite in float32."""
+
 
 @functools.lru_cache(maxsize=None)
 def mirror_functions(axis: int, plane: float, support: float):
@@ -52,9 +56,14 @@ def mirror_functions(axis: int, plane: float, support: float):
         Images per neighbour to visit: 2 with a plane (the neighbour and its image), else 1.
     near : wp.func
         ``near(x) -> bool``: x lies within ``support`` [m] of the plane.
-    image_point, image_vector, image_tensor : wp.func
-        ``(a, image)``: a itself for image 0, its mirror image for image 1 (a point reflected in
-        the plane; a vector's normal component reversed; a tensor S a S, S the reflection).
+    separation : wp.func
+        ``separation(x_i, x_j, image, self_pair, near_i) -> vec3``: x_i − x_j for image 0 and
+        x_i − x_j' for image 1 [m]; :data:`FAR` on every axis for a pair not to visit (i with
+        itself, ``self_pair``; an image seen from a particle far from the plane), beyond any
+        kernel support, so that the caller's support test skips it.
+    image_vector, image_tensor : wp.func
+        ``(a, image)``: a itself for image 0, its mirror image for image 1 (a vector's normal
+        component reversed; a tensor S a S, S the reflection).
     """
     use = axis >= 0
     k = max(axis, 0)
@@ -83,6 +92,16 @@ def mirror_functions(axis: int, plane: float, support: float):
         return x
 
     @wp.func
+    def separation(xi: wp.vec3d, xj: wp.vec3d, image: int, self_pair: bool, near_i: bool):
+        if image == 0:
+            if self_pair:
+                return wp.vec3(FAR)
+            return wp.vec3(xi - xj)
+        if not near_i:
+            return wp.vec3(FAR)
+        return wp.vec3(xi - image_point(xj, image))
+
+    @wp.func
     def image_vector(v: wp.vec3, image: int):
         if wp.static(use):
             if image == 1:
@@ -96,7 +115,7 @@ def mirror_functions(axis: int, plane: float, support: float):
                 return reflection * m * reflection
         return m
 
-    return (2 if use else 1), near, image_point, image_vector, image_tensor
+    return (2 if use else 1), near, separation, image_vector, image_tensor
 
 
 @functools.lru_cache(maxsize=None)

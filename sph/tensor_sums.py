@@ -28,7 +28,7 @@ def make_tensor_sum_kernel(s: Scheme, pair, finish):
     rows = n_rows(s.dim, s.cells_per_support)
     reach = s.cells_per_support
     support2 = s.support**2
-    images, near, image_point, image_vector, _ = s.mirror
+    images, near, separation, image_vector, _ = s.mirror
 
     @wp.kernel(module="unique", enable_backward=False)
     def tensor_sum(
@@ -59,12 +59,7 @@ def make_tensor_sum_kernel(s: Scheme, pair, finish):
                 start, end = neighbour_row(cell, row, reach, n_cells * (1 - reg), nx, ny, nz, cell_start)
                 for j in range(start, end):
                     for image in range(wp.static(images)):
-                        if image == 0:
-                            if j == i:
-                                continue
-                        elif not near_plane:
-                            continue
-                        r_ij = wp.vec3(xi - image_point(pos[j], image))
+                        r_ij = separation(xi, pos[j], image, j == i, near_plane)
                         r2 = wp.dot(r_ij, r_ij)
                         if r2 < support2:
                             m += pair(r_ij, image_vector(vel[j], image) - vi, mass[j] / rho[j], F(wp.sqrt(r2)) * r_ij)

@@ -39,7 +39,7 @@ def make_adami_wall_kernel(s: Scheme):
     moving = s.moving_bodies
     rho0 = s.rho0
     tension = s.wall_tension
-    images, near, image_point, _, _ = s.mirror
+    images, near, separation, _, _ = s.mirror
 
     @wp.kernel(module="unique", enable_backward=False)
     def adami_wall_state(
@@ -70,9 +70,7 @@ def make_adami_wall_kernel(s: Scheme):
             start, end = neighbour_row(keys[i] % n_cells, row, reach, n_cells, nx, ny, nz, cell_start)
             for j in range(start, end):
                 for image in range(wp.static(images)):
-                    if image == 1 and not near_plane:
-                        continue
-                    r_wf = wp.vec3(xi - image_point(pos[j], image))
+                    r_wf = separation(xi, pos[j], image, False, near_plane)
                     r2 = wp.dot(r_wf, r_wf)
                     if r2 < support2:
                         w = W(wp.sqrt(r2))
