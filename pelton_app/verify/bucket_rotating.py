@@ -13,7 +13,10 @@ artificial viscosity, pushing only); no gravity (g d_j / V_j² ~ 1e-3).
   is the bucket-frame x axis through (0, 0, −R) (:mod:`geometry.bucket`: x across the width —
   axial —, z along the bucket length — radial —), the jet runs along −y on the line x = z = 0,
   tangent to the pitch circle. A bucket starts just clear of the jet, upstream, turns through
-  it and leaves it; its torque is integrated over this **passage**.
+  it and leaves it; its torque is integrated over this **passage**. With
+  ``symmetry_plane=True`` only the half x > 0 is simulated, the splitter plane x = 0 — which
+  holds the jet and is normal to the runner axis, so that the rotation maps it onto itself — a
+  mirror (:mod:`sph.mirror`).
 * **2D**: the bucket section, whose plane holds the jet and the runner axis, so that the pitch
   circle is a straight line in it: the section translates along the jet at u, as a runner's
   bucket does at the instant its splitter crosses the jet axis (R → ∞, the moving vane of the

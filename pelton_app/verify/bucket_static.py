@@ -11,6 +11,10 @@ sheet leaves the lip at zero pressure instead of wrapping round it by suction).
 
 * **3D**: the bucket section extruded over its 0.1 m length with open ends, the round jet on
   its axis in the plane z = 0 of the centreline;
+* **3D, half** (``symmetry_plane=True``): the half z > 0 with the jet plane z = 0 as a mirror
+  (:mod:`sph.mirror`; Koukouvinis et al. 2009 ran half domains of a Pelton jet): half the
+  particles, the whole bucket's force; the centreline lies on the mirror, so the film probe
+  reads the particles with their images;
 * **2D**: the section itself with a slot jet of width d_j (the "simplified 2D model of a Pelton
   bucket" of the thesis task), for quick runs. With no sideways spreading the 2D film stays as
   thick as the jet, so its wall pressure exceeds the 3D bucket's away from the impact: the 2D
