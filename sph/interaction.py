@@ -66,6 +66,7 @@ def make_interaction_kernel(s: Scheme):
     wall_viscosity = s.wall_viscosity
     use_xsph = s.xsph > 0.0
     dbc = s.walls == "dbc"
+    push_only = not dbc and not s.pair_tension
     tracked = s.tracked_bodies
     kgc = s.kernel_correction
     sps = s.sps
@@ -153,10 +154,13 @@ def make_interaction_kernel(s: Scheme):
                                 if wp.static(fourtakas):
                                     rho_h = hydrostatic_density_difference(rho0_over_c0sq, gravity, r_ij)
                                 d_rho += density_diffusion(ddt_coef, rho_i, rho_j, rho_h, m_j, f, r2, eta2)
-                        a += pressure_gradient(m_j, p_i, press[j], rho_i, rho_j, grad_w)
+                        p_j = press[j]
                         visc = float(1.0)
                         if not (is_fluid and j_fluid):  # a fluid-wall pair, seen from either side
                             visc = wp.static(wall_viscosity)
+                            if wp.static(push_only):  # the wall pushes, never pulls
+                                p_j = wp.max(p_i + p_j, 0.0) - p_i
+                        a += pressure_gradient(m_j, p_i, p_j, rho_i, rho_j, grad_w)
                         if wp.static(laminar):
                             a += visc * laminar_viscosity(four_nu, m_j, rho_i, rho_j, r_ij, v_ij, grad_w, r2, eta2)
                         else:

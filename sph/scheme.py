@@ -34,6 +34,7 @@ class Scheme:
     xsph: float
     wall_viscosity: float
     wall_tension: bool
+    pair_tension: bool
     moving_bodies: bool
     tracked_bodies: bool
     cfl: float
@@ -77,6 +78,7 @@ class Scheme:
             xsph=physics.xsph,
             wall_viscosity=physics.wall_viscosity,
             wall_tension=physics.wall_tension,
+            pair_tension=physics.pair_tension,
             moving_bodies=moving,
             tracked_bodies=tracked,
             cfl=physics.cfl,

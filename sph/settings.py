@@ -122,6 +122,14 @@ class Physics:
         lip by the suction of the wall (the tension of an isolated particle there reached
         rho/rho0 = 0.68 on the 3D bucket); DualSPHysics keeps the density of its boundary
         particles at or above rho0 for the same reason (Crespo et al. 2015).
+    pair_tension : bool
+        Adami walls only: with False, the pressure sum p_i + p_w of every fluid-wall pair is
+        floored at 0 as well, so that water next to a wall cannot pull itself onto it by its
+        own tension either: a free-surface particle's truncated kernel sum reads rho < rho0,
+        p < 0 (Colagrossi, Antuono & Le Touzé 2009, Phys. Rev. E 79, 056701), and with the wall
+        floored at 0 the pair still attracts. On the 3D static bucket at dp = 5 mm the sheet
+        leaving the lip wrapped round the lip's outer corner and ran down the bucket's back
+        (outflow 65° from the jet); with the pair floored it leaves along the lip (126°).
     wall_viscosity : float
         Factor on the viscous term between fluid and wall particles [-]: 1 applies the fluid's
         viscosity against the walls, 0 makes them free-slip for it (DualSPHysics's
@@ -177,6 +185,7 @@ class Physics:
     xsph: float = 0.0
     wall_viscosity: float = 1.0
     wall_tension: bool = True
+    pair_tension: bool = True
     shepard_every: int = 0
     kernel_correction: bool = False
     cells_per_support: int = 2
