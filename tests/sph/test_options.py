@@ -169,3 +169,27 @@ def test_walls_without_tension_push_but_never_pull():
         lowest[tension] = f.pressure[f.kind == 0].min()
     assert lowest[True] < -100.0  # suction of the order of rho c0 v on the lifting water
     assert lowest[False] == 0.0
+
+
+def test_fluid_wall_pairs_without_tension_never_attract():
+    """pair_tension = False floors p_i + p_w of each fluid-wall pair at 0. Water at rest in
+    tension (rho = 0.99 rho0, p = -B (1 - 0.99^7) = -0.07 B) a spacing above a floor whose
+    pressure is floored at 0: with attracting pairs the floor is pulled up towards the water
+    by the pair forces (their sum, the floor's load, is of the order of p A: 386 N/m); with the
+    pair floored no pressure force acts between them, and what is left is the artificial
+    viscosity of the water's own first half-step of motion (1e-3 N/m), under 1e-5 of the pull."""
+    dp = 0.01
+    floor = lattice((-0.1, -0.04), (0.3, 0.0), dp)
+    block = lattice((0.0, 0.0), (0.2, 0.06), dp)
+    loads = {}
+    for pair_tension in (True, False):
+        scene = Scene(dim=2, dp=dp, domain_lo=(-0.2, -0.1), domain_hi=(0.4, 0.4))
+        scene.add_fluid(block, densities=np.full(len(block), 990.0))
+        scene.add_body("floor", floor, np.tile([0.0, 1.0], (len(floor), 1)))
+        physics = Physics(c0=20.0, gravity=(0.0, 0.0, 0.0), wall_tension=False, pair_tension=pair_tension)
+        s = Solver(scene, physics)
+        s.run_steps(1)
+        loads[pair_tension] = s.body_loads().force[0, 0]
+    tension = 1000.0 * 20.0**2 / 7.0 * (1.0 - 0.99**7)  # |p| [Pa]
+    assert loads[True][1] > 0.1 * tension * 0.2  # pulled up, of the order of |p| times the block's 0.2 m
+    assert np.all(np.abs(loads[False]) < 1e-5 * loads[True][1])
