@@ -115,22 +115,24 @@ DP_SERIES = {2: (DIAMETER / 10, DIAMETER / 20, DIAMETER / 40), 3: (0.002, 0.0015
 """Spacings of the convergence study [m] (3D: the issue's 2, 1.5 and 1 mm)."""
 EXTENTS = ()
 """No length must be a whole number of spacings (the curved walls are sampled on the lattice)."""
-SHEET_SETTINGS = {"density_out": "exclude", "pair_tension": False}
-"""How the sheet leaving the lip is treated (:class:`sph.Physics` settings of this case):
-
-* ``pair_tension = False``: a fluid-wall pair never attracts. With the wall's pressure floored
-  at 0 alone, the free-surface water at the lip, in tension from its truncated kernel sum,
-  still pulled itself round the lip's outer corner: in 3D the sheet ran down the bucket's
-  back, and the exit gate read β = 65° at dp = 5 mm (59-63° at 4.2 mm) against the lip's 142°;
-  with the pair floored it leaves along the lip (126° at 5 mm);
-* ``density_out = "exclude"``: fluid leaving the density band is removed and counted, not a
-  stop (DualSPHysics's RhopOut, on by default there). In 3D at dp = 2 mm the edge of the sheet
-  sweeping round the lip's outer corner stretched two of 60 k particles below 0.8 ρ0 at
-  t = 6.8 ms (ρ = 0.8 ρ0 is p = -0.8 B, -4.5 MPa), and the run stopped there on the CPU and
-  the GPU alike; every other particle lay within 0.975-1.06 ρ0. The share excluded is
-  reported (``density_excluded_fraction``) and warned about past 1 %
-  (:data:`pelton_app.verify.result.EXCLUDED_TOLERANCE`).
-"""
+SHEET_SETTINGS = {"density_out": "exclude"}
+"""Fluid leaving the density band is removed and counted, not a stop (:class:`sph.Physics`
+``density_out``, DualSPHysics's RhopOut, on by default there). In 3D at dp = 2 mm the edge of
+the sheet sweeping round the lip's outer corner stretched two of 60 k particles below 0.8 ρ0 at
+t = 6.8 ms (ρ = 0.8 ρ0 is p = -0.8 B, -4.5 MPa), and the run stopped there on the CPU and the
+GPU alike; every other particle lay within 0.975-1.06 ρ0. The share excluded is reported
+(``density_excluded_fraction``) and warned about past 1 %
+(:data:`pelton_app.verify.result.EXCLUDED_TOLERANCE`)."""
+SHEET_SETTINGS_3D = {**SHEET_SETTINGS, "pair_tension": False}
+"""In 3D also fluid-wall pairs that never attract (``pair_tension = False``). With the wall's
+pressure floored at 0 alone, the free-surface water at the lip, in tension from its truncated
+kernel sum, still pulled itself round the lip's outer corner: the sheet ran down the bucket's
+back and the exit gate read β = 65° at dp = 5 mm (59-63° at 4.2 mm) against the lip's 142°;
+with the pair floored it leaves along the lip (127° at 5 mm, 130.5° at 3.125 mm). The 2D
+section keeps attracting pairs: its film, as thick as the jet, has no thin sheet at the lip,
+and with the floor its stability matrix (d_j/dp = 10) read the force 1.11-1.13 times the
+momentum theory in five runs, excluded 1.2-4.5 % of the water in five and put a particle
+inside the wall at d_j/dp = 20."""
 MIN_ACROSS = 6
 """Fewest particles across the jet [-]."""
 STAGNATION_MARGIN = 1.2
@@ -249,7 +251,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, profile="measured
     scene.add_inlet(inlet, duration=t_end)
     u0 = float(jet_speed)
     gravity = (0.0, -tank.GRAVITY, 0.0)
-    scheme = tank.physics(walls, c0_factor * u0, alpha, bucket_scene.wall_settings({**SHEET_SETTINGS, **overrides})).replace(gravity=gravity)
+    scheme = tank.physics(walls, c0_factor * u0, alpha, bucket_scene.wall_settings({**(SHEET_SETTINGS_3D if dim == 3 else SHEET_SETTINGS), **overrides})).replace(gravity=gravity)
 
     probe = _centreline_probe(bucket, wall_pos, dp, dim)
     h = tank.H_OVER_DP * dp

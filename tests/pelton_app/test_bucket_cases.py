@@ -18,13 +18,11 @@ def static_2d():
 
 def test_static_bucket_force_is_the_momentum_it_turns(static_2d):
     """F = M (1 - cos beta), M = rho integral V^2 dA, with beta the measured outflow: the momentum
-    balance of the water crossing the bucket. 15 %: at d_j/dp = 8 the exit gate sees two or three
-    particle rows of a film as thick as the jet, and it reads the lip's outflow only: with fluid-
-    wall pairs that never attract (``pair_tension = False``) the ratio is 1.13 over 10-20, 15-30
-    and 20-40 ms alike (1.035 with attracting pairs, whose pull on the wall took 9 % off the
-    force at the same outflow angle)."""
+    balance of the water crossing the bucket. 12 %: the window (10-20 ms) still holds the film's
+    slow filling of the cup (its momentum change is not in the balance), and at d_j/dp = 8 the
+    exit gate sees two or three particle rows."""
     x = static_2d.extras
-    assert x["force_ratio"] == pytest.approx(1.0, abs=0.15)
+    assert x["force_ratio"] == pytest.approx(1.0, abs=0.12)
     assert x["penetration_worst"] <= bucket_scene.WALL_SETTINGS["penetration_allowance"]
     assert x["density_excluded_fraction"] <= EXCLUDED_TOLERANCE and not any(w.startswith("water excluded") for w in x["warnings"])
 
