@@ -17,8 +17,8 @@ about a point a (τ is a pseudovector: the image of r × f is −R (r × f) abou
 plane).
 
 Koukouvinis, Anagnostopoulos & Papantonis (2009) found half-domain runs of a Pelton jet
-much faster at the same answer; DualSPHysics has no symmetry plane before v5.2 (Dominguez et
-al. 2022), where it is implemented the same way (mirrored neighbours, no stored ghosts).
+much faster at the same answer; DualSPHysics 5 offers symmetry planes too (Dominguez et al.
+2022).
 
 References
 ----------

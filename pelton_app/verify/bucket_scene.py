@@ -81,12 +81,8 @@ def extruded_walls(bucket, dp, layers, half=False):
 
     Parameters
     ----------
-    bucket : geometry.bucket.ThreeCylinderBucket
-        The bucket.
-    dp : float
-        Particle spacing [m].
-    layers : int
-        Layers beneath the wetted curve.
+    bucket, dp, layers
+        As for :func:`section_walls`.
     half : bool, optional
         Only the half z > 0, for a symmetry plane at z = 0 (:mod:`sph.mirror`): the layers at
         z = (k + 1/2) dp over the whole spacings that fit in half the length, the mirror images

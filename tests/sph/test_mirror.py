@@ -26,7 +26,8 @@ def _half_block(seed=3):
     return fluid, vel, floor, normals
 
 
-def _mirrored(a, vector=False):
+def _mirrored(a):
+    """Points or vectors reflected in the plane z = 0."""
     b = a.copy()
     b[:, 2] = -b[:, 2]
     return b
