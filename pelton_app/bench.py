@@ -109,7 +109,8 @@ def run_bench(device: str = "cpu", particles: int = 100_000, h_over_dp: float = 
         "fluid_particles": int(scene.n_fluid),
         "dp_m": float(scene.dp),
         "h_over_dp": float(h_over_dp),
-        "force_evaluations_per_s": float(2.0 * rate),
+        "force_evaluations_per_s": float((1.0 if physics.integrator == "leapfrog" else 2.0) * rate),
+        "integrator": physics.integrator,
         "bytes_per_particle": float(solver.device_bytes() / n),
         "simulated_s": float(solver.time),
         "cells_per_support": physics.cells_per_support,
@@ -126,10 +127,11 @@ def main(argv=None) -> None:
     parser.add_argument("--hdp", type=float, default=2.0)
     parser.add_argument("--steps", type=int, default=None)
     parser.add_argument("--cells-per-support", type=int, default=2)
+    parser.add_argument("--integrator", default="symplectic", choices=("symplectic", "leapfrog"))
     parser.add_argument("--profile", action="store_true", help="also print the time of each stage of a step")
     args = parser.parse_args(argv)
     for n in args.particles:
-        print(json.dumps(run_bench(args.device, n, args.hdp, args.steps, cells_per_support=args.cells_per_support)), flush=True)
+        print(json.dumps(run_bench(args.device, n, args.hdp, args.steps, cells_per_support=args.cells_per_support, integrator=args.integrator)), flush=True)
         if args.profile:
             print(json.dumps(profile_stages(args.device, n, args.hdp)), flush=True)
 

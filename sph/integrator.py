@@ -1,6 +1,7 @@
-"""Symplectic position-Verlet time integration with an adaptive time step, all on the device.
+"""Time integration with an adaptive time step, all on the device: the symplectic
+position-Verlet scheme (two rate evaluations a step) and the kick-drift-kick leapfrog (one).
 
-Predictor (forces F^n, density rate D^n at state n), as in DualSPHysics (Crespo et al. 2015):
+Symplectic predictor (forces F^n, density rate D^n at state n), as in DualSPHysics (Crespo et al. 2015):
 
     rho^{n+1/2} = rho^n + dt/2 D^n,  v^{n+1/2} = v^n + dt/2 F^n,  x^{n+1/2} = x^n + dt/2 (v^n + eps_X X^n)
 
@@ -9,8 +10,24 @@ Corrector (F, D at n+1/2):
     v^{n+1} = v^n + dt F^{n+1/2},  x^{n+1} = x^n + dt/2 (v^n + v^{n+1}),
     rho^{n+1} = rho^n (2 - e) / (2 + e),  e = -(D^{n+1/2} / rho^{n+1/2}) dt
 
-(Leimkuhler, Reich & Skeel 1996; Monaghan 2005, Rep. Prog. Phys. 68, 1703). Positions and time
-are float64, so increments of 1e-8 m on coordinates of metres are kept.
+(Leimkuhler, Reich & Skeel 1996; Monaghan 2005, Rep. Prog. Phys. 68, 1703).
+
+Kick-drift-kick leapfrog (velocity Verlet; Swope, Andersen, Berens & Wilson 1982, J. Chem. Phys.
+76, 637), with F^n, D^n from the end of the previous step:
+
+    v^{n+1/2} = v^n + dt/2 F^n,  rho^{n+1/2} = rho^n + dt/2 D^n,  x^{n+1} = x^n + dt (v^{n+1/2} + eps_X X^n)
+    F^{n+1}, D^{n+1} at (x^{n+1}, v* = v^n + dt F^n, rho* = rho^n + dt D^n)
+    v^{n+1} = v^{n+1/2} + dt/2 F^{n+1},  rho^{n+1} = rho^{n+1/2} + dt/2 D^{n+1}
+
+One rate evaluation a step: the rates that close step n open step n + 1, the work of
+DualSPHysics's Verlet scheme (Crespo et al. 2015, Comput. Phys. Commun. 187, 204) without its
+three-level leap and the Euler steps that damp it. The rates depend on the velocity (viscosity,
+the density rate) and the density (pressure) as well as the positions; evaluating them at the
+predicted state v*, rho*, which differs from the end-of-step state by O(dt^2), keeps the scheme
+second order (the predicted-velocity velocity Verlet of Groot & Warren 1997, J. Chem. Phys. 107,
+4423, with lambda = 1/2), where the half-step state would make it first order.
+
+Positions and time are float64, so increments of 1e-8 m on coordinates of metres are kept.
 
 Time step (Monaghan & Kos 1999, J. Waterway Port Coastal Ocean Eng. 125, 145):
 
@@ -184,6 +201,83 @@ def make_symplectic_kernels(s: Scheme):
                     rho[i] = wp.max(rho_n[i] * (2.0 - e) / (2.0 + e), rho0)
 
     return symplectic_predictor, symplectic_corrector
+
+
+@functools.lru_cache(maxsize=None)
+def make_leapfrog_kernels(s: Scheme):
+    """(kick_drift, kick) kernels of the kick-drift-kick leapfrog of scheme ``s``.
+
+    ``kick_drift`` keeps the half-step state (v^{n+1/2}, rho^{n+1/2}) and leaves the predicted
+    state (v^n + dt F^n, rho^n + dt D^n) in ``vel`` and ``rho`` for the rate evaluation;
+    ``kick`` completes the step from the half-step state and the new rates.
+    """
+    use_xsph = s.xsph > 0.0
+    eps_x = s.xsph
+    dbc = s.walls == "dbc"
+    rho0 = s.rho0
+    dbc_steps = s.dbc_steps
+
+    @wp.kernel(module="unique", enable_backward=False)
+    def leapfrog_kick_drift(
+        dt_arr: wp.array(dtype=wp.float64),
+        step: wp.array(dtype=int),
+        kind: wp.array(dtype=int),
+        pos: wp.array(dtype=wp.vec3d),
+        vel: wp.array(dtype=wp.vec3),
+        rho: wp.array(dtype=float),
+        acc: wp.array(dtype=wp.vec3),
+        drho: wp.array(dtype=float),
+        xsph: wp.array(dtype=wp.vec3),
+        vel_half: wp.array(dtype=wp.vec3),
+        rho_half: wp.array(dtype=float),
+    ):
+        i = wp.tid()
+        k = kind[i]
+        dt = dt_arr[0]
+        half = wp.float32(wp.float64(0.5) * dt)
+        if k == FLUID:
+            a = acc[i]
+            v = vel[i] + half * a
+            vel_half[i] = v
+            vel[i] = v + half * a
+            r = rho[i] + half * drho[i]
+            rho_half[i] = r
+            rho[i] = r + half * drho[i]
+            u = v
+            if wp.static(use_xsph):
+                u = v + eps_x * xsph[i]
+            pos[i] = pos[i] + dt * wp.vec3d(u)
+        elif wp.static(dbc):
+            if k >= 0:
+                if step[0] % dbc_steps == 0:
+                    r = wp.max(rho[i] + half * drho[i], rho0)
+                    rho_half[i] = r
+                    rho[i] = wp.max(r + half * drho[i], rho0)
+
+    @wp.kernel(module="unique", enable_backward=False)
+    def leapfrog_kick(
+        dt_arr: wp.array(dtype=wp.float64),
+        step: wp.array(dtype=int),
+        kind: wp.array(dtype=int),
+        vel: wp.array(dtype=wp.vec3),
+        rho: wp.array(dtype=float),
+        acc: wp.array(dtype=wp.vec3),
+        drho: wp.array(dtype=float),
+        vel_half: wp.array(dtype=wp.vec3),
+        rho_half: wp.array(dtype=float),
+    ):
+        i = wp.tid()
+        k = kind[i]
+        half = wp.float32(wp.float64(0.5) * dt_arr[0])
+        if k == FLUID:
+            vel[i] = vel_half[i] + half * acc[i]
+            rho[i] = rho_half[i] + half * drho[i]
+        elif wp.static(dbc):
+            if k >= 0:
+                if step[0] % dbc_steps == 0:
+                    rho[i] = wp.max(rho_half[i] + half * drho[i], rho0)
+
+    return leapfrog_kick_drift, leapfrog_kick
 
 
 @wp.kernel

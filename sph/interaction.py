@@ -71,6 +71,9 @@ def make_interaction_kernel(s: Scheme):
     kgc = s.kernel_correction
     sps = s.sps
     images, near, separation, image_vector, image_tensor = s.mirror
+    # leapfrog: the rates of a step's end open the next step, so a slot that turns into fluid
+    # in between (an inlet's buffer particle or a free slot it spawns into) must hold zero rates
+    clear_idle = s.leapfrog
 
     @wp.kernel(module="unique", enable_backward=False)
     def interaction(
@@ -97,6 +100,10 @@ def make_interaction_kernel(s: Scheme):
         i = wp.tid() + offset
         ki = kind[i]
         if ki == REMOVED or ki <= INLET_FIRST:
+            if wp.static(clear_idle):
+                acc[i] = wp.vec3(0.0)
+                drho[i] = 0.0
+                visc_rate[i] = 0.0
             return
         is_fluid = ki == FLUID
         if not is_fluid:

@@ -119,12 +119,17 @@ def mirror_functions(axis: int, plane: float, support: float):
 
 
 @functools.lru_cache(maxsize=None)
-def make_reflection_kernel(axis: int, plane: float):
-    """The kernel that reflects fluid particles that crossed the plane back into the domain."""
+def make_reflection_kernel(axis: int, plane: float, second_velocity: bool = False):
+    """The kernel that reflects fluid particles that crossed the plane back into the domain.
+
+    With ``second_velocity`` it also reflects a second velocity of the particle (the leapfrog's
+    half-step velocity, :func:`sph.integrator.make_leapfrog_kernels`); otherwise that argument
+    is not read.
+    """
     plane64 = wp.float64(plane)
 
     @wp.kernel(module="unique", enable_backward=False)
-    def reflect_at_mirror(kind: wp.array(dtype=int), pos: wp.array(dtype=wp.vec3d), vel: wp.array(dtype=wp.vec3)):
+    def reflect_at_mirror(kind: wp.array(dtype=int), pos: wp.array(dtype=wp.vec3d), vel: wp.array(dtype=wp.vec3), vel_b: wp.array(dtype=wp.vec3)):
         i = wp.tid()
         if kind[i] != FLUID:
             return
@@ -135,6 +140,10 @@ def make_reflection_kernel(axis: int, plane: float):
             v = vel[i]
             v[wp.static(axis)] = -v[wp.static(axis)]
             vel[i] = v
+            if wp.static(second_velocity):
+                w = vel_b[i]
+                w[wp.static(axis)] = -w[wp.static(axis)]
+                vel_b[i] = w
 
     return reflect_at_mirror
 

@@ -53,6 +53,7 @@ class Scheme:
     cells_per_support: int
     mirror_axis: int = -1  # the axis normal to a plane of symmetry; -1: none
     mirror_plane: float = 0.0  # its coordinate [m]
+    integrator: str = "symplectic"  # "symplectic" | "leapfrog"
 
     @classmethod
     def from_physics(cls, physics: Physics, dim: int, dp: float, moving: bool, tracked: bool, mirror=None) -> "Scheme":
@@ -97,6 +98,7 @@ class Scheme:
             cells_per_support=physics.cells_per_support,
             mirror_axis=-1 if mirror is None else int(mirror[0]),
             mirror_plane=0.0 if mirror is None else float(mirror[1]),
+            integrator=physics.integrator,
         )
 
     def __post_init__(self):
@@ -127,6 +129,11 @@ class Scheme:
     def mirror(self):
         """Warp functions of the symmetry plane (:func:`sph.mirror.mirror_functions`)."""
         return mirror_functions(self.mirror_axis, self.mirror_plane, self.support)
+
+    @property
+    def leapfrog(self) -> bool:
+        """One rate evaluation a step (kick-drift-kick) instead of the symplectic two."""
+        return self.integrator == "leapfrog"
 
     @property
     def laminar(self) -> bool:

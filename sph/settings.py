@@ -12,6 +12,9 @@ from dataclasses import dataclass, field
 
 from sph.kernels import KERNELS
 
+INTEGRATORS = ("symplectic", "leapfrog")
+"""Time integrators of :attr:`Physics.integrator` (:mod:`sph.integrator`)."""
+
 
 class SettingsError(ValueError):
     """A setting is impossible; the message names it."""
@@ -146,6 +149,13 @@ class Physics:
         searches 5^dim cells of edge h (in 3D 42 % fewer candidate pairs for the same neighbours).
     cfl : float
         Courant number of the adaptive time step (Monaghan & Kos 1999) [-].
+    integrator : {"symplectic", "leapfrog"}
+        Time integration (:mod:`sph.integrator`). ``symplectic``: the position-Verlet
+        predictor-corrector of DualSPHysics (Crespo et al. 2015), two rate evaluations a step;
+        ``leapfrog``: the kick-drift-kick leapfrog (velocity Verlet, Swope et al. 1982), one rate
+        evaluation a step, the rates that close a step opening the next. Both are second order
+        and time-reversible for forces of the positions alone; the leapfrog evaluates the
+        velocity-dependent terms (viscosity, the density rate) with the half-step velocity.
     dt_fixed : float or None
         Force a constant time step [s] (for stability studies); None is adaptive.
     dt_min : float
@@ -190,6 +200,7 @@ class Physics:
     kernel_correction: bool = False
     cells_per_support: int = 2
     cfl: float = 0.2
+    integrator: str = "symplectic"
     dt_fixed: float | None = None
     dt_min: float = 1.0e-9
     dt_min_mode: str = "stop"
@@ -219,6 +230,7 @@ class Physics:
         _require(self.cells_per_support in (1, 2), f"cells_per_support must be 1 or 2 (got {self.cells_per_support})")
         _require(self.shepard_every >= 0, f"shepard_every must be >= 0 (got {self.shepard_every})")
         _require(0.0 < self.cfl <= 1.0, f"cfl must lie in (0, 1] (got {self.cfl})")
+        _require(self.integrator in INTEGRATORS, f"integrator must be one of {INTEGRATORS} (got {self.integrator!r})")
         if self.dt_fixed is not None:
             _require(math.isfinite(self.dt_fixed) and self.dt_fixed > 0.0, f"dt_fixed must be > 0 (got {self.dt_fixed})")
         _require(self.dt_min > 0.0, f"dt_min must be > 0 (got {self.dt_min})")

@@ -22,7 +22,7 @@ import warp as wp
 from sph.bodies import MotionTables, accumulate_body_loads, body_kinematics, record_body_loads
 from sph.corrections import make_kernel_correction_kernel
 from sph.health import N_CODES, diagnose, interior_flags, make_health_kernel, make_penetration_allowance_kernel, make_penetration_kernel
-from sph.integrator import REDUCE_CHUNK, advance_clock, make_symplectic_kernels, make_time_step_kernel, reduce_rates
+from sph.integrator import REDUCE_CHUNK, advance_clock, make_leapfrog_kernels, make_symplectic_kernels, make_time_step_kernel, reduce_rates
 from sph.inlets import InletTables, advance_inlets, apply_outlets, inlet_buffer, spawn_from_inlets
 from sph.interaction import make_eos_kernel, make_interaction_kernel, make_shepard_kernel
 from sph.mirror import make_reflection_kernel, whole_body_loads
@@ -90,6 +90,7 @@ class Solver:
         self._pool = ThreadPoolExecutor(self.cpu_threads) if self.cpu_threads > 1 else None
         self._kernels()
         self._graph = None
+        self._primed = False  # leapfrog: the rates of the current state are known
         self._series_t, self._series_dt, self._series_f, self._series_m = [], [], [], []
         self.wall_s = 0.0
         if moving:
@@ -126,10 +127,14 @@ class Solver:
         self.drho = wp.zeros(self.n, dtype=f32, device=dev)
         self.acc = wp.zeros(self.n, dtype=v3, device=dev)
         self.visc_rate = wp.zeros(self.n, dtype=f32, device=dev)
-        self.pos_n = wp.zeros(self.n, dtype=wp.vec3d, device=dev)
-        self.vel_n = wp.zeros(self.n, dtype=v3, device=dev)
-        self.rho_n = wp.zeros(self.n, dtype=f32, device=dev)
-        dummy_v3 = wp.zeros(1, dtype=v3, device=dev)
+        if s.leapfrog:  # the half-step state, across the sort of the step
+            self.vel_half = wp.zeros(self.n, dtype=v3, device=dev)
+            self.rho_half = wp.zeros(self.n, dtype=f32, device=dev)
+        else:  # the symplectic scheme's state at the start of the step
+            self.pos_n = wp.zeros(self.n, dtype=wp.vec3d, device=dev)
+            self.vel_n = wp.zeros(self.n, dtype=v3, device=dev)
+            self.rho_n = wp.zeros(self.n, dtype=f32, device=dev)
+        dummy_v3 = self._no_vec3 = wp.zeros(1, dtype=v3, device=dev)
         self.xsph = wp.zeros(self.n, dtype=v3, device=dev) if s.xsph > 0 else dummy_v3
         self.volume = wp.array(vol, dtype=f32, device=dev) if s.walls == "adami" else wp.zeros(1, dtype=f32, device=dev)
         self.rho_filtered = wp.zeros(self.n, dtype=f32, device=dev) if s.shepard_every > 0 else None
@@ -138,6 +143,8 @@ class Solver:
         self.sps_stress = wp.zeros(self.n, dtype=wp.mat33, device=dev) if s.sps else dummy_m33
         # the arrays that follow the particles when they are sorted
         self._sorted = [self.vel, self.rho, self.mass, self.pid]
+        if s.leapfrog:
+            self._sorted += [self.vel_half, self.rho_half]
         if s.walls == "adami":
             self._sorted.append(self.volume)
         if s.moving_bodies:
@@ -189,14 +196,17 @@ class Solver:
         self.k_interaction = make_interaction_kernel(s)
         self.k_wall = make_adami_wall_kernel(s) if s.walls == "adami" else None
         self.k_time_step = make_time_step_kernel(s)
-        self.k_predictor, self.k_corrector = make_symplectic_kernels(s)
+        if s.leapfrog:
+            self.k_kick_drift, self.k_kick = make_leapfrog_kernels(s)
+        else:
+            self.k_predictor, self.k_corrector = make_symplectic_kernels(s)
         self.k_health = make_health_kernel(s)
         self.k_penetration = make_penetration_kernel(s) if self.scene.bodies else None
         self.k_allowance = make_penetration_allowance_kernel(s) if self.scene.bodies and s.penetration_allowance > 0 else None
         self.k_shepard = make_shepard_kernel(s) if s.shepard_every > 0 else None
         self.k_correction = make_kernel_correction_kernel(s) if s.kernel_correction else None
         self.k_sps = make_sps_stress_kernel(s) if s.sps else None
-        self.k_reflect = make_reflection_kernel(*self.scene.mirror) if self.scene.mirror is not None else None
+        self.k_reflect = make_reflection_kernel(*self.scene.mirror, s.leapfrog) if self.scene.mirror is not None else None
         # kernels launched from several threads are loaded (compiled) once, up front
         for kernel in (self.k_interaction, self.k_wall, self.k_correction, self.k_sps):
             if kernel is not None and self._pool is not None:
@@ -273,26 +283,69 @@ class Solver:
             self._launch(accumulate_body_loads, [self.pos, self.acc, self.mass, self.kind, self.body_tracked, self.axis_point, self.force, self.torque])
             self._launch(record_body_loads, [self.force, self.torque, self.n_recorded, self.series_capacity, self.series_force, self.series_torque], dim=self.n_bodies)
 
-    def step(self):
-        """One symplectic step: sort by cell, rates at n, dt, predictor, rates at n+1/2,
-        corrector (and reflection at a symmetry plane), body loads, outlets and inlets, density
-        filter, health checks, clock."""
-        state = [self.kind, self.pos, self.vel, self.rho, self.acc, self.drho, self.xsph, self.pos_n, self.vel_n, self.rho_n]
-        self.cells.sort(self.pos, self.kind, self._sorted, self.health_count, self.health_first)
-        self._evaluate_rates()
+    def _time_step(self):
+        """dt from the largest acceleration and viscous rate of the last rate evaluation."""
         self.rates.zero_()
         self._launch(reduce_rates, [self.acc, self.visc_rate, self.kind, self.n, self.rates], dim=(self.n + REDUCE_CHUNK - 1) // REDUCE_CHUNK)
         self._launch(self.k_time_step, [self.rates, self.t, self.t_stop, self.dt, self.dt_stable, self.n_clamped, self.health_count], dim=1)
+
+    def _sort(self):
+        self.cells.sort(self.pos, self.kind, self._sorted, self.health_count, self.health_first)
+
+    def _reflect(self):
+        """Fluid that crossed the symmetry plane back into the domain (with the leapfrog's
+        half-step velocity)."""
+        if self.k_reflect is not None:
+            half = self.vel_half if self.scheme.leapfrog else self._no_vec3
+            self._launch(self.k_reflect, [self.kind, self.pos, self.vel, half])
+
+    def step(self):
+        """One time step of the scheme's integrator, then the bookkeeping every step shares."""
+        if self.scheme.leapfrog:
+            self._leapfrog_step()
+        else:
+            self._symplectic_step()
+        self._close_step()
+
+    def _symplectic_step(self):
+        """Sort by cell, rates at n, dt, predictor, rates at n+1/2, corrector (and reflection at
+        a symmetry plane), body loads."""
+        state = [self.kind, self.pos, self.vel, self.rho, self.acc, self.drho, self.xsph, self.pos_n, self.vel_n, self.rho_n]
+        self._sort()
+        self._evaluate_rates()
+        self._time_step()
         self._launch(self.k_predictor, [self.dt, self.step_count, *state])
         self._move_bodies(0.5)
         self._move_inlets(0.5, 0.5)
         self._evaluate_rates()
         self._launch(self.k_corrector, [self.dt, self.step_count, *state])
-        if self.k_reflect is not None:
-            self._launch(self.k_reflect, [self.kind, self.pos, self.vel])
+        self._reflect()
         self._move_bodies(1.0)
         self._move_inlets(1.0, 0.5)
         self._body_loads()
+
+    def _leapfrog_step(self):
+        """dt from the rates at n, kick and drift, bodies and inlets to n+1 (and reflection at a
+        symmetry plane), sort by cell, rates at n+1, kick, body loads."""
+        self._time_step()
+        self._launch(self.k_kick_drift, [self.dt, self.step_count, self.kind, self.pos, self.vel, self.rho, self.acc, self.drho, self.xsph, self.vel_half, self.rho_half])
+        self._reflect()
+        self._move_bodies(1.0)
+        self._move_inlets(0.5, 1.0)
+        self._sort()
+        self._evaluate_rates()
+        self._launch(self.k_kick, [self.dt, self.step_count, self.kind, self.vel, self.rho, self.acc, self.drho, self.vel_half, self.rho_half])
+        self._body_loads()
+
+    def _prime(self):
+        """Leapfrog: the rates of the current state, which the first kick needs."""
+        if self.scheme.leapfrog and not self._primed:
+            self._sort()
+            self._evaluate_rates()
+            self._primed = True
+
+    def _close_step(self):
+        """Outlets and inlets, density filter, health checks, clock."""
         self._exchange_particles()
         if self.k_shepard is not None:
             self._launch(self.k_shepard[0], [self.step_count, self.pos, self.rho, self.mass, self.kind, *self._neighbour_args(), self.rho_filtered, 0])
@@ -312,6 +365,7 @@ class Solver:
     # ------------------------------------------------------------------ running
     def _advance(self):
         """Step until t_stop, a full series buffer or a health stop, without host waits on CUDA."""
+        self._prime()
         if self.device.is_cuda:
             if self._graph is None:
                 self.step()  # loads every module before capture
@@ -389,6 +443,10 @@ class Solver:
             state["ref_pos"] = self.ref_pos
         if self.scene.inlets:
             state["next_pid"] = self.next_pid
+        if self.scheme.leapfrog:  # the rates of the last evaluation open the next step
+            state.update(acc=self.acc, drho=self.drho, visc_rate=self.visc_rate)
+            if self.scheme.xsph > 0:
+                state["xsph"] = self.xsph
         return state
 
     def save_checkpoint(self, path) -> None:
@@ -420,6 +478,7 @@ class Solver:
             self._series_m = [data["series_torque"]] if "series_torque" in data else []
         self._move_bodies(0.0)
         self._move_inlets(0.0, 0.0)
+        self._primed = True
 
     def device_bytes(self) -> int:
         """Bytes of device memory held by this solver's arrays."""

@@ -15,8 +15,10 @@ def _scene():
     return scene, Physics(c0=c0, viscosity=ArtificialViscosity(0.05))
 
 
-def test_resumed_run_matches_the_uninterrupted_one(tmp_path):
+@pytest.mark.parametrize("integrator", ["symplectic", "leapfrog"])
+def test_resumed_run_matches_the_uninterrupted_one(tmp_path, integrator):
     scene, physics = _scene()
+    physics = physics.replace(integrator=integrator)
     straight = Solver(scene, physics)
     straight.run(0.04, output_every=0.02)  # lands on t = 0.02 like the interrupted run
     first = Solver(scene, physics)

@@ -55,8 +55,9 @@ def _run(symmetric: bool, physics: Physics, steps=6):
     [
         Physics(c0=10.0, walls="adami", gravity=(0.0, -9.81, 0.0)),
         Physics(c0=10.0, walls="dbc", gravity=(0.0, -9.81, 0.0), xsph=0.5, shepard_every=2, kernel_correction=True),
+        Physics(c0=10.0, walls="adami", gravity=(0.0, -9.81, 0.0), integrator="leapfrog"),
     ],
-    ids=["adami", "dbc-xsph-shepard-kgc"],
+    ids=["adami", "dbc-xsph-shepard-kgc", "adami-leapfrog"],
 )
 def test_half_domain_with_mirror_matches_the_whole_domain(physics):
     """Six steps of a jittered, moving block on a floor: every particle of the half with the
@@ -76,12 +77,13 @@ def test_half_domain_with_mirror_matches_the_whole_domain(physics):
     assert abs(force_half[2]) < 1e-9  # the force across the plane cancels by construction
 
 
-def test_a_particle_crossing_the_plane_is_reflected():
+@pytest.mark.parametrize("integrator", ["symplectic", "leapfrog"])
+def test_a_particle_crossing_the_plane_is_reflected(integrator):
     """A lone particle thrown at the plane comes back with its normal velocity reversed (its
     image pushes it away; what crosses in one step is reflected), and nothing is removed."""
     scene = Scene(dim=3, dp=DP, domain_lo=(-0.1, -0.1, 0.0), domain_hi=(0.1, 0.1, 0.1), symmetry_axis=2)
     scene.add_fluid([[0.0, 0.0, 0.005]], velocities=[[0.0, 0.0, -1.0]])
-    solver = Solver(scene, Physics(c0=10.0, gravity=(0.0, 0.0, 0.0)), device="cpu", cpu_threads=1)
+    solver = Solver(scene, Physics(c0=10.0, gravity=(0.0, 0.0, 0.0), integrator=integrator), device="cpu", cpu_threads=1)
     solver.run(0.02)
     f = solver.fields()
     assert solver.removed == 0
