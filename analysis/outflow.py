@@ -118,17 +118,51 @@ def outflow_angle(velocity, jet_direction, plane_normal=None):
     v = np.atleast_2d(np.asarray(velocity, dtype=float))
     if v.size == 0:
         return Outflow(float("nan"), float("nan"), float("nan"), 0, 0)
-    if plane_normal is not None:
-        n = _width(plane_normal, v.shape[1])
-        n = n / np.linalg.norm(n)
-        v = v - (v @ n)[:, None] * n
+    keep, beta = main_flow(v, jet_direction, plane_normal)
+    speed = np.linalg.norm(_in_plane(v, plane_normal), axis=1)
+    return Outflow(float(beta[keep].mean()), float(beta[keep].std()), float(speed[keep].mean()), int(keep.sum()), int((~keep).sum()))
+
+
+def main_flow(velocity, jet_direction, plane_normal=None):
+    """Which particles of a gate are main flow, and the deflection of each.
+
+    First those slower than :data:`MIN_SPEED_FRACTION` of the median speed are left out, then
+    those whose angle lies more than :data:`OUTLIER_MADS` scaled MADs from the median (module
+    docs); speeds and angles are taken in the measuring plane.
+
+    Parameters
+    ----------
+    velocity : array_like, shape (n, 2) or (n, 3)
+        Velocities of the particles in the gate [m/s] (n > 0).
+    jet_direction : array_like
+        Direction of the jet [-].
+    plane_normal : array_like, optional
+        Normal of the measuring plane [-].
+
+    Returns
+    -------
+    keep : numpy.ndarray of bool, shape (n,)
+        Main-flow particles.
+    beta : numpy.ndarray, shape (n,)
+        Deflection from the jet direction of every particle [deg].
+    """
+    v = _in_plane(np.atleast_2d(np.asarray(velocity, dtype=float)), plane_normal)
     speed = np.linalg.norm(v, axis=1)
     keep = speed >= MIN_SPEED_FRACTION * np.median(speed)
     beta = deflection_angle(v, jet_direction)
     median = np.median(beta[keep])
     mad = MAD_TO_SIGMA * np.median(np.abs(beta[keep] - median))
     keep &= np.abs(beta - median) <= OUTLIER_MADS * max(mad, 1e-9)
-    return Outflow(float(beta[keep].mean()), float(beta[keep].std()), float(speed[keep].mean()), int(keep.sum()), int((~keep).sum()))
+    return keep, beta
+
+
+def _in_plane(v, plane_normal):
+    """Velocities projected on the plane of normal ``plane_normal`` (unchanged if None)."""
+    if plane_normal is None:
+        return v
+    n = _width(plane_normal, v.shape[1])
+    n = n / np.linalg.norm(n)
+    return v - (v @ n)[:, None] * n
 
 
 def _width(vector, n):
@@ -137,4 +171,4 @@ def _width(vector, n):
     return np.pad(a, (0, n - len(a)))
 
 
-__all__ = ["Outflow", "deflection_angle", "outflow_angle"]
+__all__ = ["Outflow", "deflection_angle", "main_flow", "outflow_angle"]
