@@ -66,7 +66,7 @@ def make_interaction_kernel(s: Scheme):
     wall_viscosity = s.wall_viscosity
     use_xsph = s.xsph > 0.0
     dbc = s.walls == "dbc"
-    push_only = not dbc and not s.pair_tension
+    push_only = not dbc and s.wall_suction == "pair_floored"
     tracked = s.tracked_bodies
     kgc = s.kernel_correction
     sps = s.sps
@@ -158,7 +158,7 @@ def make_interaction_kernel(s: Scheme):
                         visc = float(1.0)
                         if not (is_fluid and j_fluid):  # a fluid-wall pair, seen from either side
                             visc = wp.static(wall_viscosity)
-                            if wp.static(push_only):  # the wall pushes, never pulls
+                            if wp.static(push_only):  # the pair pushes, never pulls (Physics.wall_suction)
                                 p_j = wp.max(p_i + p_j, 0.0) - p_i
                         a += pressure_gradient(m_j, p_i, p_j, rho_i, rho_j, grad_w)
                         if wp.static(laminar):

@@ -33,8 +33,7 @@ class Scheme:
     ddt_fourtakas: bool
     xsph: float
     wall_viscosity: float
-    wall_tension: bool
-    pair_tension: bool
+    wall_suction: str  # see Physics.wall_suction
     moving_bodies: bool
     tracked_bodies: bool
     cfl: float
@@ -77,8 +76,7 @@ class Scheme:
             ddt_fourtakas=ddt is not None and ddt.form == "fourtakas",
             xsph=physics.xsph,
             wall_viscosity=physics.wall_viscosity,
-            wall_tension=physics.wall_tension,
-            pair_tension=physics.pair_tension,
+            wall_suction=physics.wall_suction,
             moving_bodies=moving,
             tracked_bodies=tracked,
             cfl=physics.cfl,

@@ -13,6 +13,10 @@ from dataclasses import dataclass, field
 from sph.kernels import KERNELS
 
 
+WALL_SUCTION = ("allowed", "wall_pressure_floored", "pair_floored")
+"""Values of :attr:`Physics.wall_suction`, from none floored to both floors."""
+
+
 class SettingsError(ValueError):
     """A setting is impossible; the message names it."""
 
@@ -115,21 +119,19 @@ class Physics:
         DBC only: boundary densities are updated every ``dbc_steps`` steps (DualSPHysics v2).
     xsph : float
         XSPH epsilon (Monaghan 1989) [-]; 0 disables it.
-    wall_tension : bool
-        Adami walls only: let the extrapolated wall pressure go negative (True, Adami et al.
-        2012) or floor it at 0 (False), so that a wall pushes water but never pulls it. A sheet
-        leaving a lip at speed then separates at zero pressure instead of wrapping round the
-        lip by the suction of the wall (the tension of an isolated particle there reached
-        rho/rho0 = 0.68 on the 3D bucket); DualSPHysics keeps the density of its boundary
-        particles at or above rho0 for the same reason (Crespo et al. 2015).
-    pair_tension : bool
-        Adami walls only: with False, the pressure sum p_i + p_w of every fluid-wall pair is
-        floored at 0 as well, so that water next to a wall cannot pull itself onto it by its
-        own tension either: a free-surface particle's truncated kernel sum reads rho < rho0,
-        p < 0 (Colagrossi, Antuono & Le Touzé 2009, Phys. Rev. E 79, 056701), and with the wall
-        floored at 0 the pair still attracts. On the 3D static bucket at dp = 5 mm the sheet
-        leaving the lip wrapped round the lip's outer corner and ran down the bucket's back
-        (outflow 65° from the jet); with the pair floored it leaves along the lip (126°).
+    wall_suction : {"allowed", "wall_pressure_floored", "pair_floored"}
+        Adami walls only: whether a wall may pull water towards it. ``allowed``: the wall
+        pressure p_w extrapolated from the fluid (Adami, Hu & Adams 2012, eq. 27) may be
+        negative, as in the paper. ``wall_pressure_floored``: p_w = max(p_w, 0), so that a wall
+        pushes water but never pulls it: a sheet leaving a lip at speed separates at zero
+        pressure instead of wrapping round the lip by the suction of the wall; DualSPHysics
+        keeps the density of its boundary particles at or above rho0 for the same reason
+        (Crespo et al. 2015, Comput. Phys. Commun. 187, 204). ``pair_floored``: p_w floored
+        as well as the pressure sum of every fluid-wall pair, p_i + p_w = max(p_i + p_w, 0),
+        so that water next to a wall cannot pull itself onto it by its own tension either: a
+        free-surface particle's truncated kernel sum reads rho < rho0, p < 0 (Colagrossi,
+        Antuono & Le Touzé 2009, Phys. Rev. E 79, 056701), and with only the wall floored at 0
+        such a pair still attracts.
     wall_viscosity : float
         Factor on the viscous term between fluid and wall particles [-]: 1 applies the fluid's
         viscosity against the walls, 0 makes them free-slip for it (DualSPHysics's
@@ -184,8 +186,7 @@ class Physics:
     dbc_steps: int = 1
     xsph: float = 0.0
     wall_viscosity: float = 1.0
-    wall_tension: bool = True
-    pair_tension: bool = True
+    wall_suction: str = "allowed"
     shepard_every: int = 0
     kernel_correction: bool = False
     cells_per_support: int = 2
@@ -216,6 +217,7 @@ class Physics:
         _require(self.dbc_steps >= 1, f"dbc_steps must be >= 1 (got {self.dbc_steps})")
         _require(0.0 <= self.xsph <= 1.0, f"xsph epsilon must lie in [0, 1] (got {self.xsph})")
         _require(math.isfinite(self.wall_viscosity) and 0.0 <= self.wall_viscosity <= 1.0, f"wall_viscosity must lie in [0, 1] (got {self.wall_viscosity})")
+        _require(self.wall_suction in WALL_SUCTION, f"wall_suction must be 'allowed', 'wall_pressure_floored' or 'pair_floored' (got {self.wall_suction!r})")
         _require(self.cells_per_support in (1, 2), f"cells_per_support must be 1 or 2 (got {self.cells_per_support})")
         _require(self.shepard_every >= 0, f"shepard_every must be >= 0 (got {self.shepard_every})")
         _require(0.0 < self.cfl <= 1.0, f"cfl must lie in (0, 1] (got {self.cfl})")

@@ -9,7 +9,9 @@ with r_wf = x_w - x_f and a_w the wall's acceleration (so moving walls feel the 
 pressure), its density from the inverse equation of state, rho_w = rho0 (1 + p_w / B)^(1/gamma),
 and its mass m_w = rho_w V_w. The fluid then sees a wall whose pressure balances the flow, which
 removes both the repulsion of DBC at a distance and the penetration it allows under impact.
-A wall particle with no fluid neighbour keeps p = 0, rho = rho0.
+A wall particle with no fluid neighbour keeps p = 0, rho = rho0. With
+:attr:`sph.Physics.wall_suction` other than ``"allowed"``, p_w = max(p_w, 0): the wall pushes
+the water but never pulls it.
 
 ``dbc``: dynamic boundary particles (Crespo, Gomez-Gesteira & Dalrymple 2007, CMC 5, 173): wall
 particles solve the continuity equation with their fluid neighbours and take the Tait pressure of
@@ -38,7 +40,7 @@ def make_adami_wall_kernel(s: Scheme):
     gravity = wp.vec3(*s.gravity)
     moving = s.moving_bodies
     rho0 = s.rho0
-    tension = s.wall_tension
+    floored = s.wall_suction != "allowed"
     images, near, separation, _, _ = s.mirror
 
     @wp.kernel(module="unique", enable_backward=False)
@@ -83,7 +85,7 @@ def make_adami_wall_kernel(s: Scheme):
             if wp.static(moving):
                 body_force = gravity - wall_acc[i]
             p = (sum_pw + wp.dot(body_force, sum_rrw)) / sum_w
-            if wp.static(not tension):
+            if wp.static(floored):  # the wall pushes, never pulls (Physics.wall_suction)
                 p = wp.max(p, 0.0)
         rho_w = tait_density(p)
         if sum_w == 0.0:

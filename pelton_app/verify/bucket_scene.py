@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-WALL_SETTINGS = {"wall_viscosity": 0.0, "wall_tension": False, "penetration_allowance": 10}
+WALL_SETTINGS = {"wall_viscosity": 0.0, "wall_suction": "wall_pressure_floored", "penetration_allowance": 10}
 """The :class:`sph.Physics` wall settings of every bucket case.
 
 * ``wall_viscosity = 0``: free-slip for the artificial viscosity. At these resolutions it acts as
@@ -31,7 +31,7 @@ WALL_SETTINGS = {"wall_viscosity": 0.0, "wall_tension": False, "penetration_allo
   against the wall it grew a slow layer a third of the film thick that turned the jet short of
   the lip, where the real bucket flow, at Reynolds numbers of 10^5-10^6, loses 1-2 % to friction
   (Zhang 2016);
-* ``wall_tension = False``: the walls push but never pull, so a sheet leaves a lip at zero
+* ``wall_suction = "wall_pressure_floored"``: the walls push but never pull, so a sheet leaves a lip at zero
   pressure instead of wrapping round it by suction (ρ/ρ0 fell to 0.68 there on the 3D bucket);
 * ``penetration_allowance = 10``: the open ends and the inlet edge shed single particles into
   the wall at coarse spacings; the worst count is reported as ``penetration_worst``.

@@ -6,7 +6,7 @@ d_j = 37 mm at U0 = 20 m/s into a static bucket of three cylinder shapes
 (thesis appendix B.4, :meth:`sph.Profile.klemetsen`) through a buffer-zone inlet
 (:class:`sph.Inlet`) — what the thesis could not do — or a uniform jet for comparison, and
 walls of Adami et al. (2012) without repulsive forces, free-slip for the artificial viscosity
-(:data:`pelton_app.verify.bucket_scene.WALL_SETTINGS`) and pushing only (``wall_tension = False`` of :class:`sph.Physics`: a
+(:data:`pelton_app.verify.bucket_scene.WALL_SETTINGS`) and pushing only (``wall_suction = "wall_pressure_floored"`` of :class:`sph.Physics`: a
 sheet leaves the lip at zero pressure instead of wrapping round it by suction).
 
 * **3D**: the bucket section extruded over its 0.1 m length with open ends, the round jet on
@@ -123,8 +123,8 @@ t = 6.8 ms (ρ = 0.8 ρ0 is p = -0.8 B, -4.5 MPa), and the run stopped there on 
 GPU alike; every other particle lay within 0.975-1.06 ρ0. The share excluded is reported
 (``density_excluded_fraction``) and warned about past 1 %
 (:data:`pelton_app.verify.result.EXCLUDED_TOLERANCE`)."""
-SHEET_SETTINGS_3D = {**SHEET_SETTINGS, "pair_tension": False}
-"""In 3D also fluid-wall pairs that never attract (``pair_tension = False``). With the wall's
+SHEET_SETTINGS_3D = {**SHEET_SETTINGS, "wall_suction": "pair_floored"}
+"""In 3D also fluid-wall pairs that never attract (``wall_suction = "pair_floored"``). With the wall's
 pressure floored at 0 alone, the free-surface water at the lip, in tension from its truncated
 kernel sum, still pulled itself round the lip's outer corner: the sheet ran down the bucket's
 back and the exit gate read β = 65° at dp = 5 mm (59-63° at 4.2 mm) against the lip's 142°;

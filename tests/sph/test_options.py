@@ -150,7 +150,7 @@ def test_penetration_allowance_excuses_a_few_particles_and_reports_them():
 
 
 def test_walls_without_tension_push_but_never_pull():
-    """wall_tension = False floors the extrapolated Adami wall pressure at 0: water pulled away
+    """wall_suction = "wall_pressure_floored" floors the extrapolated Adami wall pressure at 0: water pulled away
     from a floor leaves it at zero wall pressure instead of being held by suction."""
     from sph import ArtificialViscosity, Physics, Scene, Solver
 
@@ -158,21 +158,21 @@ def test_walls_without_tension_push_but_never_pull():
     floor = lattice((-0.1, -0.04), (0.3, 0.0), dp)
     block = lattice((0.0, 0.0), (0.2, 0.06), dp)
     lowest = {}
-    for tension in (True, False):
+    for suction in ("allowed", "wall_pressure_floored"):
         scene = Scene(dim=2, dp=dp, domain_lo=(-0.2, -0.1), domain_hi=(0.4, 0.4))
         scene.add_fluid(block, velocities=np.tile([0.0, 1.0], (len(block), 1)))  # lifting off the floor
         scene.add_body("floor", floor, np.tile([0.0, 1.0], (len(floor), 1)))
-        physics = Physics(c0=20.0, viscosity=ArtificialViscosity(0.1), gravity=(0.0, 0.0, 0.0), wall_tension=tension)
+        physics = Physics(c0=20.0, viscosity=ArtificialViscosity(0.1), gravity=(0.0, 0.0, 0.0), wall_suction=suction)
         s = Solver(scene, physics)
         s.run(0.004)
         f = s.fields()
-        lowest[tension] = f.pressure[f.kind == 0].min()
-    assert lowest[True] < -100.0  # suction of the order of rho c0 v on the lifting water
-    assert lowest[False] == 0.0
+        lowest[suction] = f.pressure[f.kind == 0].min()
+    assert lowest["allowed"] < -100.0  # suction of the order of rho c0 v on the lifting water
+    assert lowest["wall_pressure_floored"] == 0.0
 
 
 def test_fluid_wall_pairs_without_tension_never_attract():
-    """pair_tension = False floors p_i + p_w of each fluid-wall pair at 0. Water at rest in
+    """wall_suction = "pair_floored" floors p_i + p_w of each fluid-wall pair at 0. Water at rest in
     tension (rho = 0.99 rho0, p = -B (1 - 0.99^7) = -0.07 B) a spacing above a floor whose
     pressure is floored at 0: with attracting pairs the floor is pulled up towards the water
     by the pair forces (their sum, the floor's load, is of the order of p A: 386 N/m); with the
@@ -182,14 +182,21 @@ def test_fluid_wall_pairs_without_tension_never_attract():
     floor = lattice((-0.1, -0.04), (0.3, 0.0), dp)
     block = lattice((0.0, 0.0), (0.2, 0.06), dp)
     loads = {}
-    for pair_tension in (True, False):
+    for suction in ("wall_pressure_floored", "pair_floored"):
         scene = Scene(dim=2, dp=dp, domain_lo=(-0.2, -0.1), domain_hi=(0.4, 0.4))
         scene.add_fluid(block, densities=np.full(len(block), 990.0))
         scene.add_body("floor", floor, np.tile([0.0, 1.0], (len(floor), 1)))
-        physics = Physics(c0=20.0, gravity=(0.0, 0.0, 0.0), wall_tension=False, pair_tension=pair_tension)
+        physics = Physics(c0=20.0, gravity=(0.0, 0.0, 0.0), wall_suction=suction)
         s = Solver(scene, physics)
         s.run_steps(1)
-        loads[pair_tension] = s.body_loads().force[0, 0]
+        loads[suction] = s.body_loads().force[0, 0]
     tension = 1000.0 * 20.0**2 / 7.0 * (1.0 - 0.99**7)  # |p| [Pa]
-    assert loads[True][1] > 0.1 * tension * 0.2  # pulled up, of the order of |p| times the block's 0.2 m
-    assert np.all(np.abs(loads[False]) < 1e-5 * loads[True][1])
+    assert loads["wall_pressure_floored"][1] > 0.1 * tension * 0.2  # pulled up, of the order of |p| times the block's 0.2 m
+    assert np.all(np.abs(loads["pair_floored"]) < 1e-5 * loads["wall_pressure_floored"][1])
+
+
+def test_wall_suction_names_its_three_values():
+    from sph import SettingsError
+
+    with pytest.raises(SettingsError, match="wall_suction must be 'allowed', 'wall_pressure_floored' or 'pair_floored' \\(got 'pair_tension'\\)"):
+        Physics(c0=10.0, wall_suction="pair_tension")
