@@ -4,10 +4,14 @@ Knows nothing of Pelton turbines: it takes particles as arrays, bodies and their
 settings, and returns fields and time series.
 
 >>> from sph import Scene, Physics, Solver, Motion   # the library API
+>>> from sph import FLUID   # the particle kind codes (sph.kinds)
+>>> int(FLUID)
+-1
 """
 
 from sph.health import HealthError
 from sph.inlets import Inlet, InletError, Profile
+from sph.kinds import FLUID, INLET_FIRST, REMOVED
 from sph.results import BodyLoads, Fields
 from sph.scene import Body, Motion, Scene, SceneError
 from sph.settings import ArtificialViscosity, DensityDiffusion, LaminarViscosity, Physics, SettingsError
@@ -18,14 +22,17 @@ __all__ = [
     "Body",
     "BodyLoads",
     "DensityDiffusion",
+    "FLUID",
     "Fields",
     "HealthError",
+    "INLET_FIRST",
     "Inlet",
     "InletError",
     "LaminarViscosity",
     "Motion",
     "Physics",
     "Profile",
+    "REMOVED",
     "Scene",
     "SceneError",
     "SettingsError",

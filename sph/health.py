@@ -15,7 +15,8 @@ import functools
 import numpy as np
 import warp as wp
 
-from sph.neighbours import CODE_BODY_LEFT, CODE_NONFINITE, FLUID, REMOVED
+from sph.kinds import FLUID, REMOVED
+from sph.neighbours import CODE_BODY_LEFT, CODE_NONFINITE
 from sph.inlets import CODE_CAPACITY
 from sph.integrator import CODE_DT_COLLAPSE, CODE_DT_FORCED, FORCED_CFL_LIMIT
 from sph.scheme import Scheme, neighbour_row, n_rows

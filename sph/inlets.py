@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 import warp as wp
 
-from sph.neighbours import FLUID, INLET_FIRST, REMOVED
+from sph.kinds import FLUID, INLET_FIRST, REMOVED
 
 wp.set_module_options({"enable_backward": False})
 

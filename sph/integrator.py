@@ -27,7 +27,7 @@ import warp as wp
 
 wp.set_module_options({"enable_backward": False})
 
-from sph.neighbours import FLUID
+from sph.kinds import FLUID
 from sph.scheme import Scheme
 
 REDUCE_CHUNK = 256

@@ -17,7 +17,7 @@ import warp as wp
 
 from sph.eos import tait_functions
 from sph.kernels import kernel_functions
-from sph.neighbours import FLUID, INLET_FIRST, REMOVED
+from sph.kinds import FLUID, INLET_FIRST, REMOVED
 from sph.scheme import Scheme, neighbour_row, n_rows
 from sph.terms import (
     continuity,

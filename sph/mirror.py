@@ -37,7 +37,7 @@ import functools
 import numpy as np
 import warp as wp
 
-from sph.neighbours import FLUID
+from sph.kinds import FLUID
 
 wp.set_module_options({"enable_backward": False})
 

@@ -21,11 +21,10 @@ from typing import Any
 import numpy as np
 import warp as wp
 
+from sph.kinds import FLUID, INLET_FIRST, REMOVED  # noqa: F401 (FLUID: the codes read with the cells)
+
 wp.set_module_options({"enable_backward": False})
 
-FLUID = wp.constant(-1)
-REMOVED = wp.constant(-2)
-INLET_FIRST = wp.constant(-3)  # inlet k's buffer particles have kind INLET_FIRST - k
 #: health codes raised here (see sph.health): a position is NaN/Inf; a body particle left the box
 CODE_NONFINITE = wp.constant(1)
 CODE_BODY_LEFT = wp.constant(4)

@@ -7,15 +7,16 @@ from pathlib import Path
 
 import numpy as np
 
-FLUID_KIND = -1
+from sph.kinds import FLUID
 
 
 @dataclass
 class Fields:
     """Fields of the live particles at one instant, ordered by particle id ``pid``.
 
-    ``kind`` is -1 for fluid, the body index (>= 0) for boundary particles and -3 - k for the
-    buffer particles of inlet k.
+    ``kind`` is the particle's kind code (:mod:`sph.kinds`): :data:`sph.FLUID` for fluid, the
+    body index (>= 0) for boundary particles and ``sph.kinds.inlet_kind(k)`` for the buffer
+    particles of inlet k.
     Units: position [m], velocity [m/s], density [kg/m^3], pressure [Pa], mass [kg].
     """
 
@@ -32,7 +33,7 @@ class Fields:
     @property
     def fluid(self) -> np.ndarray:
         """Mask of the fluid particles."""
-        return self.kind == FLUID_KIND
+        return self.kind == FLUID
 
     def save(self, path: str | Path) -> None:
         """Write the fields to a compressed ``.npz`` file."""

@@ -26,7 +26,8 @@ from sph.integrator import REDUCE_CHUNK, advance_clock, make_symplectic_kernels,
 from sph.inlets import InletTables, advance_inlets, apply_outlets, inlet_buffer, spawn_from_inlets
 from sph.interaction import make_eos_kernel, make_interaction_kernel, make_shepard_kernel
 from sph.mirror import make_reflection_kernel, whole_body_loads
-from sph.neighbours import FLUID, INLET_FIRST, REMOVED, CellGrid, CellList
+from sph.kinds import FLUID, REMOVED, inlet_kind
+from sph.neighbours import CellGrid, CellList
 from sph.results import BodyLoads, Fields
 from sph.scene import Scene, SceneError
 from sph.scheme import Scheme
@@ -109,7 +110,7 @@ class Solver:
         kind = np.concatenate(
             [np.full(sc.n_fluid, int(FLUID))]
             + [np.full(len(b.positions), k) for k, b in enumerate(bodies)]
-            + [np.full(len(b[0]), int(INLET_FIRST) - k) for k, b in enumerate(buffers)]
+            + [np.full(len(b[0]), inlet_kind(k)) for k, b in enumerate(buffers)]
             + [np.full(free, int(REMOVED))]
         ).astype(np.int32)
         rho = np.full(self.n, s.rho0)

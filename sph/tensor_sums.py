@@ -13,7 +13,7 @@ import functools
 import warp as wp
 
 from sph.kernels import kernel_functions
-from sph.neighbours import FLUID
+from sph.kinds import FLUID
 from sph.scheme import Scheme, neighbour_row, n_rows
 
 

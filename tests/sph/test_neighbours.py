@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 import warp as wp
 
-from sph.neighbours import FLUID, CellGrid, CellList, search_cell_starts
+from sph import FLUID
+from sph.neighbours import CellGrid, CellList, search_cell_starts
 from sph.scheme import n_rows, neighbour_row
 
 
