@@ -38,6 +38,30 @@ from sph.walls import make_adami_wall_kernel
 _INT_MAX = 2**31 - 1
 
 
+def _slot_plan(scene: Scene, support: float):
+    """The particle slots of a scene whose kernel support is ``support`` [m].
+
+    An inlet's buffer covers the support: ``ceil(support / dp) + 1`` layers unless the inlet
+    names its own. Each of its cross-section's sites creates a fluid particle every dp / V of
+    flow, so ``ceil(V_max duration / dp) + 2`` slots per site are reserved for it, V_max the
+    profile's largest speed.
+
+    Returns
+    -------
+    (int, list, int, int)
+        Buffer layers of an inlet that names none, the buffers (:func:`sph.inlets.inlet_buffer`
+        of each inlet), the initial live particles (fluid, boundary, buffers) and all slots.
+    """
+    layers = int(np.ceil(support / scene.dp)) + 1
+    buffers = [inlet_buffer(inlet, scene.dim, scene.dp, inlet.layers or layers, scene.mirror) for inlet, _ in scene.inlets]
+    n_initial = scene.n_fluid + scene.n_boundary + sum(len(b[0]) for b in buffers)
+    reserve = 0
+    for (inlet, duration), (pos, _, _) in zip(scene.inlets, buffers):
+        sites = len(pos) // (inlet.layers or layers)
+        reserve += sites * (int(np.ceil(max(inlet.profile.v) * duration / scene.dp)) + 2)
+    return layers, buffers, n_initial, n_initial + reserve
+
+
 class Solver:
     """Weakly-compressible SPH solver for one :class:`~sph.scene.Scene`.
 
@@ -74,19 +98,13 @@ class Solver:
         tracked = any(b.track_force for b in scene.bodies)
         self.scheme = s = Scheme.from_physics(physics, scene.dim, scene.dp, moving, tracked, scene.mirror)
         self.n_boundary = scene.n_boundary  # after each sort the boundary particles occupy [0, n_boundary)
-        self.inlet_layers = int(np.ceil(s.support / scene.dp)) + 1
-        self._buffers = [inlet_buffer(inlet, scene.dim, scene.dp, inlet.layers or self.inlet_layers, scene.mirror) for inlet, _ in scene.inlets]
-        self.n_initial = scene.n_fluid + scene.n_boundary + sum(len(b[0]) for b in self._buffers)
-        reserve = 0
-        for (inlet, duration), (pos, _, _) in zip(scene.inlets, self._buffers):
-            sites = len(pos) // (inlet.layers or self.inlet_layers)
-            reserve += sites * (int(np.ceil(max(inlet.profile.v) * duration / scene.dp)) + 2)
-        self.n = n = self.n_initial + reserve  # particle slots: live particles, then free ones
+        # particle slots: live particles, then free ones
+        self.inlet_layers, self._buffers, self.n_initial, self.n = _slot_plan(scene, s.support)
         self.n_bodies = len(scene.bodies)
         self.series_capacity = series_capacity
         self._build_arrays()
         self.grid = CellGrid.covering(scene.domain_lo, scene.domain_hi, s.cell, scene.dim)
-        self.cells = CellList(self.grid, n, self.device)
+        self.cells = CellList(self.grid, self.n, self.device)
         self.cpu_threads = 1 if self.device.is_cuda else max(1, cpu_threads or len(os.sched_getaffinity(0)))
         self._pool = ThreadPoolExecutor(self.cpu_threads) if self.cpu_threads > 1 else None
         self._kernels()
@@ -96,6 +114,14 @@ class Solver:
         if moving:
             self._launch(body_kinematics, [self.t, self.dt, wp.float64(0.0), self.kind, self.ref_pos, self.body_moving, *self._motion_args(), self.pos, self.vel, self.wall_acc])
         self._move_inlets(0.0, 0.0)
+
+    @staticmethod
+    def slots_for(scene: Scene, physics: Physics) -> int:
+        """Particle slots that ``Solver(scene, physics)`` allocates, by the solver's own rule: the
+        scene's fluid and boundary particles, every inlet's buffer and the slots reserved for
+        the fluid it creates over its duration. Builds the inlet buffers, not the solver."""
+        support = Scheme.from_physics(physics, scene.dim, scene.dp, False, False, scene.mirror).support
+        return _slot_plan(scene, support)[3]
 
     # ------------------------------------------------------------------ set-up
     def _build_arrays(self):
