@@ -12,8 +12,8 @@ the buffer particle steps back by ``layers`` dp. The mass flow is then rho0 sum_
 the midpoint rule of rho0 integral V dA over the lattice sites of the cross-section, with the
 particle mass scaled so that it equals the exact integral (see :func:`inlet_buffer`).
 
-Profiles V(r) are piecewise-linear tables (r [m], V [m/s]) on the device: uniform, the Klemetsen
-(2010) pitot profile of the founding thesis, or a user table.
+Profiles V(r) are piecewise-linear tables (r [m], V [m/s]) on the device: uniform, or a table
+the caller hands in (a measured profile, a CSV file).
 
 Outlets are planes: fluid particles beyond them are removed and counted, like particles leaving
 the domain box.
@@ -71,16 +71,6 @@ class Profile:
         return cls((0.0,), (float(speed),))
 
     @classmethod
-    def klemetsen(cls, radius: float = 0.0185, samples: int = 400) -> "Profile":
-        """The pitot-measured jet profile of Klemetsen (2010), thesis appendix B.4 (mm = 1000 r):
-        wake r < 4.12 mm: V = 19.3 + 0.0286 mm + 0.042 mm^2 + 0.0369 mm^3 - 0.0075 mm^4;
-        core 4.12 <= r < 18 mm: V = 20.55; edge layer r >= 18 mm: V = 20.55 (R - r) / 0.0005,
-        R = 18.5 mm. ``radius`` rescales r for other jets (the shape, not the speed)."""
-        r = np.linspace(0.0, 0.0185, samples)
-        r = np.union1d(r, [0.00412, 0.018])
-        return cls(tuple(r * radius / 0.0185), tuple(klemetsen_speed(r)))
-
-    @classmethod
     def from_csv(cls, path) -> "Profile":
         """A table of two columns r [m], V [m/s] (comma-separated, '#' comments)."""
         try:
@@ -98,19 +88,6 @@ class Profile:
     def scaled(self, speed: float) -> "Profile":
         """The same shape with its maximum set to ``speed`` [m/s]."""
         return Profile(self.r, tuple(np.asarray(self.v) * speed / max(self.v)))
-
-
-def klemetsen_speed(r):
-    """Klemetsen's pitot profile V(r) [m/s] of the 37 mm jet, r [m] (thesis appendix B.4).
-
-    >>> [round(float(v), 3) for v in klemetsen_speed([0.0, 0.00412, 0.01, 0.018, 0.0185])]
-    [19.3, 20.55, 20.55, 20.55, 0.0]
-    """
-    r = np.abs(np.asarray(r, float))
-    mm = 1000.0 * r
-    wake = 19.3 + 0.0286 * mm + 0.042 * mm**2 + 0.0369 * mm**3 - 0.0075 * mm**4
-    edge = 20.55 / 0.0005 * (0.0185 - r)
-    return np.where(r < 0.00412, wake, np.where(r < 0.018, 20.55, np.clip(edge, 0.0, None)))
 
 
 @dataclass(frozen=True)

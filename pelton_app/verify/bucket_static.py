@@ -3,7 +3,7 @@ r"""Verification case ``bucket-static``: the jet in Klemetsen's static bucket (t
 The rig of Klemetsen (2010) that Furnes (2013) simulated with DualSPHysics: a jet of
 d_j = 37 mm at U0 = 20 m/s into a static bucket of three cylinder shapes
 (:func:`geometry.bucket.klemetsen`, reconstructed there), with the pitot-measured jet profile
-(thesis appendix B.4, :meth:`sph.Profile.klemetsen`) through a buffer-zone inlet
+(thesis appendix B.4, :func:`pelton_app.nozzle.klemetsen_profile`) through a buffer-zone inlet
 (:class:`sph.Inlet`) — what the thesis could not do — or a uniform jet for comparison, and
 walls of Adami et al. (2012) without repulsive forces, free-slip for the artificial viscosity
 (:data:`pelton_app.verify.bucket_scene.WALL_SETTINGS`) and pushing only (``wall_suction = "wall_pressure_floored"`` of :class:`sph.Physics`: a
@@ -158,6 +158,7 @@ SUMMARY = "jet in Klemetsen's static bucket (2D section, 3D): Cp(theta), outflow
 
 def jet_profile(profile, jet_speed):
     """The inlet profile: ``"measured"`` (Klemetsen's shape, scaled with U0) or ``"uniform"``."""
+    from pelton_app.nozzle import klemetsen_profile
     from sph import Profile
 
     if profile not in PROFILES:
@@ -166,7 +167,7 @@ def jet_profile(profile, jet_speed):
         raise VerifyInputError(f"jet_speed must be a positive speed in m/s (got {jet_speed!r})")
     if profile == "uniform":
         return Profile.uniform(float(jet_speed))
-    measured = Profile.klemetsen(0.5 * DIAMETER)
+    measured = klemetsen_profile(0.5 * DIAMETER)
     return measured.scaled(max(measured.v) * jet_speed / JET_SPEED)
 
 

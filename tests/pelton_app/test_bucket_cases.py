@@ -104,14 +104,14 @@ def test_section_held_still_carries_the_momentum_theory_torque_and_at_runaway_no
 
 def test_section_walls_lie_beneath_the_wetted_curve_and_the_jet_carries_its_profile():
     from geometry.bucket import double_cup
-    from sph import Profile
+    from pelton_app.nozzle import klemetsen_profile
 
     b = double_cup(0.037)
     dp = 0.037 / 10
     ps = bucket_scene.section_walls(b, dp, 4)
     surface = bucket_scene.surface_layer(ps.positions, b.profile(), dp)
     assert surface.sum() > 0.5 * b.centreline().arc_length[-1] / dp
-    profile = Profile.klemetsen()
+    profile = klemetsen_profile()
     inlet, column, velocity, volume = bucket_scene.jet(3, dp, 0.037, profile, 0.1, 0.05)
     radius = np.hypot(column[:, 0], column[:, 2])
     assert np.allclose(-velocity[:, 1], profile(radius)) and np.all(velocity[:, [0, 2]] == 0.0)

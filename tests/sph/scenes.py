@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from sph import Scene
+from sph import Profile, Scene
 
 
 def lattice(lo, hi, dp):
@@ -52,3 +52,8 @@ def hydrostatic_scene(dim, dp, depth=0.4, width=0.4, c0=None):
     scene.add_fluid(fluid, densities=rho)
     scene.add_body("tank", walls, normals)
     return scene, c0
+
+
+def sheared_jet_profile(radius):
+    """A jet profile with a slow centre and an edge layer, as a nozzle's jet has [m/s], r [m]."""
+    return Profile((0.0, 0.22 * radius, 0.97 * radius, radius), (19.3, 20.55, 20.55, 0.0))

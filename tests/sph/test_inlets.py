@@ -1,4 +1,4 @@
-"""Inlets: the measured jet profile, delivered mass flow, and a free jet that keeps its shape."""
+"""Inlets: profile tables, delivered mass flow, and a free jet that keeps its shape."""
 
 import math
 
@@ -6,19 +6,8 @@ import numpy as np
 import pytest
 
 from sph import ArtificialViscosity, Physics, Scene, Solver
-from sph.inlets import Inlet, InletError, Profile, klemetsen_speed, volume_flow
-
-
-def test_klemetsen_profile_matches_the_seed_formulas_and_is_continuous():
-    mm = 2.0
-    wake = 19.3 + 0.0286 * mm + 0.042 * mm**2 + 0.0369 * mm**3 - 0.0075 * mm**4
-    assert klemetsen_speed(0.002) == pytest.approx(wake)
-    assert klemetsen_speed(0.0182) == pytest.approx(20.55 / 0.0005 * (0.0185 - 0.0182))
-    # the three pieces meet at 4.12 mm and at 18 mm (the seed's polynomial reaches 20.55 there)
-    for r in (0.00412, 0.018):
-        assert klemetsen_speed(r - 1e-9) == pytest.approx(klemetsen_speed(r + 1e-9), abs=2e-3)
-    p = Profile.klemetsen()
-    assert p(0.01) == pytest.approx(20.55) and p(0.0185) == pytest.approx(0.0, abs=1e-9)
+from sph.inlets import Inlet, InletError, Profile, volume_flow
+from tests.sph.scenes import sheared_jet_profile
 
 
 def test_profile_table_from_csv(tmp_path):
@@ -54,7 +43,7 @@ def _jet(dim, profile, d, dp, t_end, outputs):
 @pytest.mark.parametrize("dim", [2, 3])
 def test_inlet_delivers_rho_integral_of_v_da(dim):
     d = 0.037
-    profile = Profile.klemetsen(radius=d / 2)
+    profile = sheared_jet_profile(d / 2)
     solver, t, m = _jet(dim, profile, d, d / (10 if dim == 2 else 6), 0.012 if dim == 2 else 0.008, 8)
     # while the front has not reached the outlet, the fluid mass grows at the inlet's mass flow
     growing = t < 10 * d / 20.55

@@ -6,6 +6,7 @@ import pytest
 from sph import Inlet, Physics, Profile, Scene, Solver
 from sph.inlets import InletError, inlet_buffer
 from sph.scene import SceneError
+from tests.sph.scenes import sheared_jet_profile
 
 DP = 0.01
 HALF = 3  # layers of the half block on each side of the plane z = 0
@@ -92,7 +93,7 @@ def test_a_particle_crossing_the_plane_is_reflected():
 def test_half_inlet_carries_half_the_flow():
     """The lattice is centred on the axis with no site on a plane through it; the half keeps half
     the sites and its site volume delivers exactly half the flow."""
-    inlet = Inlet(centre=(0.0, 0.5, 0.0), direction=(0.0, -1.0, 0.0), diameter=0.1, profile=Profile.klemetsen(0.05))
+    inlet = Inlet(centre=(0.0, 0.5, 0.0), direction=(0.0, -1.0, 0.0), diameter=0.1, profile=sheared_jet_profile(0.05))
     full, r_full, v_full = inlet_buffer(inlet, 3, DP, 2)
     half, r_half, v_half = inlet_buffer(inlet, 3, DP, 2, mirror=(2, 0.0))
     assert len(half) * 2 == len(full) and np.all(half[:, 2] > 0.0)
