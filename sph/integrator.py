@@ -37,10 +37,10 @@ CODE_DT_COLLAPSE = wp.constant(2)
 CODE_DT_FORCED = wp.constant(7)
 FORCED_CFL_LIMIT = 0.75
 """Largest Courant number dt (c0 + viscous rate) / h a forced time step may reach before the
-run stops [-]. Monaghan (1992) gives about 0.4 for the acoustic bound; on the 2D jet-plate
-stability matrix a forced step of 0.47 h / c0 ran to an error of 0.028 and one of 0.94 h / c0
-blew up by step 341 (Adami walls; with DBC walls it ran on to a wrong answer): 0.75 stops a
-forced step inside that bracket's unstable half before it starts."""
+run stops [-]. Monaghan (1992) gives about 0.4 for the acoustic bound of an explicit scheme;
+a forced step of about h / c0 is unstable (and with DBC walls can run on to a wrong answer
+instead of stopping), so a forced step is refused before it starts once it passes 0.75, well
+inside the range where the scheme fails."""
 
 
 @wp.kernel

@@ -1,6 +1,6 @@
 """A plane of mirror symmetry: half the domain simulated, the other half its mirror image.
 
-When the flow is symmetric about a plane (a jet on the symmetry plane of a bucket), only the
+When the flow is symmetric about a plane (a jet on the symmetry plane of a body), only the
 half on one side need be computed. Every particle i within the kernel support 2h of the plane
 also sums over the mirror images j' of its neighbours j — position reflected, velocity's normal
 component reversed, pressure, density and mass unchanged — the ghost particles of Libersky et
@@ -16,9 +16,8 @@ the whole symmetric body, F + R F for the force and τ − R τ + (R a − a) ×
 about a point a (τ is a pseudovector: the image of r × f is −R (r × f) about a point on the
 plane).
 
-Koukouvinis, Anagnostopoulos & Papantonis (2009) found half-domain runs of a Pelton jet
-much faster at the same answer; DualSPHysics 5 offers symmetry planes too (Dominguez et al.
-2022).
+Koukouvinis, Anagnostopoulos & Papantonis (2009) ran half domains of a symmetric jet with
+SPH; DualSPHysics 5 offers symmetry planes too (Dominguez et al. 2022).
 
 References
 ----------
@@ -161,7 +160,7 @@ def whole_body_loads(force, torque, axis_point, axis: int, plane: float):
     Examples
     --------
     A force along the plane doubles, one across it cancels; a torque about the plane's normal
-    doubles (a runner cut by its splitter plane), one about an axis in the plane cancels:
+    doubles (a wheel cut by its plane of symmetry), one about an axis in the plane cancels:
 
     >>> f, t = whole_body_loads(np.array([1.0, 0.0, 5.0]), np.array([2.0, 0.0, 3.0]), np.zeros(3), 2, 0.0)
     >>> f.tolist(), t.tolist()

@@ -199,10 +199,10 @@ class CellList:
     def _find_cell_starts(self, n_keys: int) -> None:
         """cell_start[k] for k in [0, n_keys] from the sorted keys (the sentinel of removed
         particles is n_keys). On a GPU one thread per key searches the sorted keys; filling
-        each gap of empty cells from the particle after it (the CPU's single-pass way) put a
-        serial loop of up to ``n_keys`` cells on one GPU thread: 5 ms of an 8.8 ms step on an
-        H100 (3D runner sector, 70 k particles in 0.5 M cells). A histogram and prefix scan
-        would do too, but Warp's scan allocates and cannot run inside the captured step loop."""
+        each gap of empty cells from the particle after it (the CPU's single-pass way) puts a
+        serial loop of up to ``n_keys`` cells on one GPU thread, which dominates the step of a
+        sparse domain (many more cells than particles). A histogram and prefix scan would do
+        too, but Warp's scan allocates and cannot run inside the captured step loop."""
         if self.device.is_cuda:
             wp.launch(search_cell_starts, n_keys + 1, inputs=[self.keys, self.n], outputs=[self.cell_start], device=self.device)
         else:

@@ -1,7 +1,8 @@
 """Physics and numerics settings of a run, validated on construction.
 
-Every choice names its source; defaults follow DualSPHysics 5 where the thesis used it, and the
-modern options (Fourtakas density diffusion, Adami walls) where the thesis found v2 lacking.
+Every choice names its source; defaults follow DualSPHysics 5 where the founding thesis (Furnes
+2013, NTNU MSc thesis) used it, and the modern options (Fourtakas density diffusion, Adami
+walls) where the thesis found DualSPHysics v2 lacking.
 """
 
 from __future__ import annotations
@@ -136,9 +137,9 @@ class Physics:
         Factor on the viscous term between fluid and wall particles [-]: 1 applies the fluid's
         viscosity against the walls, 0 makes them free-slip for it (DualSPHysics's
         ``ViscoBoundFactor``, Crespo et al. 2015, Comput. Phys. Commun. 187, 204). The
-        artificial viscosity of coarse runs acts as a viscosity of alpha h c0 / 8 (Monaghan
-        2005), Reynolds numbers of order 100 on a bucket film at d_j/dp = 20; against a wall it
-        grows a boundary layer that is an artefact of the resolution, not of the water.
+        artificial viscosity acts as a kinematic viscosity alpha h c0 / 8 (Monaghan 2005),
+        orders of magnitude above water's at practical resolutions; against a wall it grows a
+        boundary layer that is an artefact of the resolution, not of the water.
     shepard_every : int
         Shepard density filter every N steps (0: off), as in DualSPHysics v2.
     kernel_correction : bool
@@ -167,7 +168,7 @@ class Physics:
     penetration_allowance : int
         Fluid particles that may be found inside walls at one health check before the run stops
         [-] (0: the first one stops it). A sharp convex edge (a lip, an inlet edge, the open end
-        of a bucket) sheds single particles a spacing into the wall at coarse resolutions; the
+        of a channel) sheds single particles a spacing into the wall at coarse resolutions; the
         worst count seen is reported (:attr:`sph.Solver.penetration_worst`), so an allowance
         never hides a leak: more than it stops the run as before.
     """
