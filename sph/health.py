@@ -19,7 +19,8 @@ from sph.kinds import FLUID, REMOVED
 from sph.neighbours import CODE_BODY_LEFT, CODE_NONFINITE
 from sph.inlets import CODE_CAPACITY
 from sph.integrator import CODE_DT_COLLAPSE, CODE_DT_FORCED, FORCED_CFL_LIMIT
-from sph.scheme import Scheme, neighbour_row, n_rows
+from sph.neighbour_loop import BOUNDARY_REGION, make_neighbour_loop
+from sph.scheme import Scheme
 
 CODE_DENSITY = wp.constant(3)
 CODE_PENETRATION = wp.constant(5)
@@ -116,14 +117,31 @@ def interior_flags(positions: np.ndarray, dp: float, dim: int) -> np.ndarray:
     return interior.astype(np.int32)
 
 
+@wp.struct
+class Nearest:
+    """The nearest boundary neighbour found so far: its sorted index (-1: none) and r^2 [m^2]."""
+
+    index: int
+    r2: float
+
+
+@wp.func
+def nearer(acc: Nearest, unused: int, j: int, image: int, region: int, r_ij: wp.vec3, r2: float):
+    """Keep j if it is nearer than the nearest so far."""
+    if r2 < acc.r2:
+        acc.r2 = r2
+        acc.index = j
+    return acc
+
+
 @functools.lru_cache(maxsize=None)
 def make_penetration_kernel(s: Scheme):
     """Count fluid particles whose nearest boundary particle is inside a wall band (see
-    :func:`interior_flags`), every ``health_every`` steps."""
-    rows = n_rows(s.dim, s.cells_per_support)
-    reach = s.cells_per_support
+    :func:`interior_flags`), every ``health_every`` steps. The search visits the walls
+    themselves, not their mirror images."""
     every = s.health_every
     support2 = s.support**2
+    neighbour_loop = make_neighbour_loop(s, nearer, mirror=False, own_region=False)
 
     @wp.kernel(module="unique", enable_backward=False)
     def check_penetration(
@@ -145,19 +163,11 @@ def make_penetration_kernel(s: Scheme):
         i = wp.tid() + offset
         if step[0] % every != 0 or kind[i] != FLUID:
             return
-        xi = pos[i]
-        n_cells = nx * ny * nz
-        cell = keys[i] % n_cells
-        nearest = int(-1)
-        best = float(support2)
-        for row in range(rows):
-            start, end = neighbour_row(cell, row, reach, 0, nx, ny, nz, cell_start)
-            for j in range(start, end):
-                d = wp.vec3(xi - pos[j])
-                r2 = wp.dot(d, d)
-                if r2 < best:
-                    best = r2
-                    nearest = j
+        found = Nearest()
+        found.index = int(-1)
+        found.r2 = float(support2)
+        found = neighbour_loop(i, pos[i], BOUNDARY_REGION, BOUNDARY_REGION + 1, found, int(0), pos, keys, cell_start, nx, ny, nz)
+        nearest = found.index
         if nearest >= 0:
             if interior[pid[nearest] - first_boundary_pid] != 0:
                 wp.atomic_add(health_count, CODE_PENETRATION, 1)

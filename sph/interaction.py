@@ -18,7 +18,8 @@ import warp as wp
 from sph.eos import tait_functions
 from sph.kernels import kernel_functions
 from sph.kinds import FLUID, INLET_FIRST, REMOVED
-from sph.scheme import Scheme, neighbour_row, n_rows
+from sph.neighbour_loop import BOUNDARY_REGION, FLUID_REGION, make_neighbour_loop
+from sph.scheme import Scheme
 from sph.terms import (
     continuity,
     density_diffusion,
@@ -46,13 +47,41 @@ def make_eos_kernel(s: Scheme):
     return equation_of_state
 
 
+@wp.struct
+class Rates:
+    """The interaction sums of particle i: drho/dt [kg/m^3/s], dv/dt without gravity [m/s^2],
+    the largest -mu_ij of the artificial viscosity (for the time step) [m/s] and the XSPH
+    velocity sum [m/s]."""
+
+    d_rho: float
+    a: wp.vec3
+    mu_max: float
+    xs: wp.vec3
+
+
+@wp.struct
+class InteractionData:
+    """What an interaction pair reads: the neighbours' arrays and particle i's own values
+    (its kernel-gradient correction L_i and SPS stress sigma_i / rho_i, identity and zero where
+    not used)."""
+
+    vel: wp.array(dtype=wp.vec3)
+    rho: wp.array(dtype=float)
+    press: wp.array(dtype=float)
+    mass: wp.array(dtype=float)
+    sps_stress: wp.array(dtype=wp.mat33)
+    vi: wp.vec3
+    rho_i: float
+    p_i: float
+    l_i: wp.mat33
+    sigma_i: wp.mat33
+    is_fluid: bool
+
+
 @functools.lru_cache(maxsize=None)
 def make_interaction_kernel(s: Scheme):
     """Build the interaction kernel of scheme ``s``."""
     W, F = kernel_functions(s.kernel, s.dim, s.h)
-    rows = n_rows(s.dim, s.cells_per_support)
-    reach = s.cells_per_support
-    support2 = s.support**2
     eta2 = 0.01 * s.h * s.h
     h = s.h
     gravity = wp.vec3(*s.gravity)
@@ -70,7 +99,50 @@ def make_interaction_kernel(s: Scheme):
     tracked = s.tracked_bodies
     kgc = s.kernel_correction
     sps = s.sps
-    images, near, separation, image_vector, image_tensor = s.mirror
+    _, _, _, image_vector, image_tensor = s.mirror
+
+    @wp.func
+    def interaction_pair(acc: Rates, d: InteractionData, j: int, image: int, region: int, r_ij: wp.vec3, r2: float):
+        j_fluid = region == FLUID_REGION
+        r = wp.sqrt(r2)
+        f = F(r)
+        grad_w = f * r_ij
+        if wp.static(kgc):
+            grad_w = d.l_i * grad_w
+        v_ij = d.vi - image_vector(d.vel[j], image)
+        m_j = d.mass[j]
+        rho_j = d.rho[j]
+        acc.d_rho += continuity(m_j, v_ij, grad_w)
+        if wp.static(use_ddt):
+            if d.is_fluid and j_fluid:
+                rho_h = float(0.0)
+                if wp.static(fourtakas):
+                    rho_h = hydrostatic_density_difference(rho0_over_c0sq, gravity, r_ij)
+                acc.d_rho += density_diffusion(ddt_coef, d.rho_i, rho_j, rho_h, m_j, f, r2, eta2)
+        p_j = d.press[j]
+        visc = float(1.0)
+        if not (d.is_fluid and j_fluid):  # a fluid-wall pair, seen from either side
+            visc = wp.static(wall_viscosity)
+            if wp.static(push_only):  # the pair pushes, never pulls (Physics.wall_suction)
+                p_j = wp.max(d.p_i + p_j, 0.0) - d.p_i
+        acc.a += pressure_gradient(m_j, d.p_i, p_j, d.rho_i, rho_j, grad_w)
+        if wp.static(laminar):
+            acc.a += visc * laminar_viscosity(four_nu, m_j, d.rho_i, rho_j, r_ij, v_ij, grad_w, r2, eta2)
+        else:
+            rv = wp.dot(v_ij, r_ij)
+            if rv < 0.0:
+                mu = h * rv / (r2 + eta2)
+                acc.a += visc * monaghan_viscosity(alpha_c0, m_j, d.rho_i, rho_j, mu, grad_w)
+                acc.mu_max = wp.max(acc.mu_max, -mu)
+        if wp.static(sps):
+            if j_fluid:
+                acc.a += m_j * ((d.sigma_i + image_tensor(d.sps_stress[j], image) / rho_j) * grad_w)
+        if wp.static(use_xsph):
+            if j_fluid:
+                acc.xs += xsph_velocity(m_j, d.rho_i, rho_j, v_ij, W(r))
+        return acc
+
+    neighbour_loop = make_neighbour_loop(s, interaction_pair)
 
     @wp.kernel(module="unique", enable_backward=False)
     def interaction(
@@ -106,86 +178,61 @@ def make_interaction_kernel(s: Scheme):
                     needed = True
             if not needed:
                 return
-        xi = pos[i]
-        near_plane = near(xi)
-        vi = vel[i]
-        rho_i = rho[i]
-        p_i = press[i]
-        l_i = wp.identity(3, dtype=float)
+        d = InteractionData()
+        d.vel = vel
+        d.rho = rho
+        d.press = press
+        d.mass = mass
+        d.sps_stress = sps_stress
+        d.vi = vel[i]
+        d.rho_i = rho[i]
+        d.p_i = press[i]
+        d.l_i = wp.identity(3, dtype=float)
         if wp.static(kgc):
             if is_fluid:
-                l_i = correction[i]
-        sigma_i = wp.mat33(0.0)
+                d.l_i = correction[i]
+        d.sigma_i = wp.mat33(0.0)
         if wp.static(sps):
             if is_fluid:
-                sigma_i = sps_stress[i] / rho_i
-        n_cells = nx * ny * nz
-        cell = keys[i] % n_cells
-        d_rho = float(0.0)
-        a = wp.vec3(0.0)
-        mu_max = float(0.0)
-        xs = wp.vec3(0.0)
-        # region 0: fluid neighbours (keys from n_cells); region 1: boundary neighbours (fluid only)
-        n_regions = int(1)
+                d.sigma_i = sps_stress[i] / d.rho_i
+        d.is_fluid = is_fluid
+        sums = Rates()
+        sums.d_rho = float(0.0)
+        sums.a = wp.vec3(0.0)
+        sums.mu_max = float(0.0)
+        sums.xs = wp.vec3(0.0)
+        # fluid particles sum over fluid and boundary neighbours, boundary particles over fluid ones
+        end_region = FLUID_REGION + 1
         if is_fluid:
-            n_regions = 2
-        for reg in range(n_regions):
-            j_fluid = reg == 0
-            for row in range(rows):
-                start, end = neighbour_row(cell, row, reach, n_cells * (1 - reg), nx, ny, nz, cell_start)
-                for j in range(start, end):
-                    for image in range(wp.static(images)):
-                        r_ij = separation(xi, pos[j], image, j == i, near_plane)
-                        r2 = wp.dot(r_ij, r_ij)
-                        if r2 >= support2:
-                            continue
-                        r = wp.sqrt(r2)
-                        f = F(r)
-                        grad_w = f * r_ij
-                        if wp.static(kgc):
-                            grad_w = l_i * grad_w
-                        v_ij = vi - image_vector(vel[j], image)
-                        m_j = mass[j]
-                        rho_j = rho[j]
-                        d_rho += continuity(m_j, v_ij, grad_w)
-                        if wp.static(use_ddt):
-                            if is_fluid and j_fluid:
-                                rho_h = float(0.0)
-                                if wp.static(fourtakas):
-                                    rho_h = hydrostatic_density_difference(rho0_over_c0sq, gravity, r_ij)
-                                d_rho += density_diffusion(ddt_coef, rho_i, rho_j, rho_h, m_j, f, r2, eta2)
-                        p_j = press[j]
-                        visc = float(1.0)
-                        if not (is_fluid and j_fluid):  # a fluid-wall pair, seen from either side
-                            visc = wp.static(wall_viscosity)
-                            if wp.static(push_only):  # the pair pushes, never pulls (Physics.wall_suction)
-                                p_j = wp.max(p_i + p_j, 0.0) - p_i
-                        a += pressure_gradient(m_j, p_i, p_j, rho_i, rho_j, grad_w)
-                        if wp.static(laminar):
-                            a += visc * laminar_viscosity(four_nu, m_j, rho_i, rho_j, r_ij, v_ij, grad_w, r2, eta2)
-                        else:
-                            rv = wp.dot(v_ij, r_ij)
-                            if rv < 0.0:
-                                mu = h * rv / (r2 + eta2)
-                                a += visc * monaghan_viscosity(alpha_c0, m_j, rho_i, rho_j, mu, grad_w)
-                                mu_max = wp.max(mu_max, -mu)
-                        if wp.static(sps):
-                            if j_fluid:
-                                a += m_j * ((sigma_i + image_tensor(sps_stress[j], image) / rho_j) * grad_w)
-                        if wp.static(use_xsph):
-                            if j_fluid:
-                                xs += xsph_velocity(m_j, rho_i, rho_j, v_ij, W(r))
-        drho[i] = d_rho
+            end_region = BOUNDARY_REGION + 1
+        sums = neighbour_loop(i, pos[i], FLUID_REGION, end_region, sums, d, pos, keys, cell_start, nx, ny, nz)
+        drho[i] = sums.d_rho
         if is_fluid:
-            acc[i] = a + gravity
-            visc_rate[i] = mu_max
+            acc[i] = sums.a + gravity
+            visc_rate[i] = sums.mu_max
             if wp.static(use_xsph):
-                xsph[i] = xs
+                xsph[i] = sums.xs
         else:
-            acc[i] = a
+            acc[i] = sums.a
             visc_rate[i] = 0.0
 
     return interaction
+
+
+@wp.struct
+class ShepardSums:
+    """The sums of the Shepard filter: sum m_j W_ij [kg/m^dim] and sum (m_j / rho_j) W_ij [-]."""
+
+    num: float
+    den: float
+
+
+@wp.struct
+class ShepardData:
+    """What a Shepard pair reads: the neighbours' densities and masses."""
+
+    rho: wp.array(dtype=float)
+    mass: wp.array(dtype=float)
 
 
 @functools.lru_cache(maxsize=None)
@@ -195,11 +242,16 @@ def make_shepard_kernel(s: Scheme):
     Phys. 191, 448; DualSPHysics v2). The filter writes a copy, which ``apply`` puts back, so no
     particle reads a neighbour's already filtered density."""
     W, _ = kernel_functions(s.kernel, s.dim, s.h)
-    rows = n_rows(s.dim, s.cells_per_support)
-    reach = s.cells_per_support
-    support2 = s.support**2
     every = s.shepard_every
-    images, near, separation, _, _ = s.mirror
+
+    @wp.func
+    def shepard_pair(acc: ShepardSums, d: ShepardData, j: int, image: int, region: int, r_ij: wp.vec3, r2: float):
+        w = W(wp.sqrt(r2))
+        acc.num += d.mass[j] * w
+        acc.den += d.mass[j] / d.rho[j] * w
+        return acc
+
+    neighbour_loop = make_neighbour_loop(s, shepard_pair)
 
     @wp.kernel(module="unique", enable_backward=False)
     def shepard_filter(
@@ -222,23 +274,15 @@ def make_shepard_kernel(s: Scheme):
         rho_out[i] = rho[i]
         if kind[i] != FLUID:
             return
-        xi = pos[i]
-        near_plane = near(xi)
+        d = ShepardData()
+        d.rho = rho
+        d.mass = mass
         w0 = W(0.0)
-        num = mass[i] * w0
-        den = mass[i] / rho[i] * w0
-        n_cells = nx * ny * nz
-        for row in range(rows):
-            start, end = neighbour_row(keys[i] % n_cells, row, reach, n_cells, nx, ny, nz, cell_start)
-            for j in range(start, end):
-                for image in range(wp.static(images)):
-                    r_ij = separation(xi, pos[j], image, j == i, near_plane)
-                    r2 = wp.dot(r_ij, r_ij)
-                    if r2 < support2:
-                        w = W(wp.sqrt(r2))
-                        num += mass[j] * w
-                        den += mass[j] / rho[j] * w
-        rho_out[i] = num / den
+        sums = ShepardSums()
+        sums.num = mass[i] * w0
+        sums.den = mass[i] / rho[i] * w0
+        sums = neighbour_loop(i, pos[i], FLUID_REGION, FLUID_REGION + 1, sums, d, pos, keys, cell_start, nx, ny, nz)
+        rho_out[i] = sums.num / sums.den
 
     @wp.kernel(module="unique", enable_backward=False)
     def apply_shepard(step: wp.array(dtype=int), rho_filtered: wp.array(dtype=float), rho: wp.array(dtype=float)):

@@ -9,8 +9,6 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-import warp as wp
-
 from sph.eos import tait_stiffness
 from sph.mirror import mirror_functions
 from sph.settings import ArtificialViscosity, Physics
@@ -133,31 +131,3 @@ class Scheme:
     @property
     def fluid_mass(self) -> float:
         return self.rho0 * self.dp**self.dim
-
-
-@wp.func
-def neighbour_row(cell: int, row: int, reach: int, region: int, nx: int, ny: int, nz: int, cell_start: wp.array(dtype=int)):
-    """Index range [start, end) of the sorted particles of one region (key offset ``region``:
-    0 for boundary particles, n_cells for fluid) in row ``row`` of the cells within ``reach``
-    cells of ``cell``: rows run over (dy, dz) in [-reach, reach]^2 (2D: dz = 0); each row spans
-    the cells ix - reach ... ix + reach, contiguous in memory because the particles are sorted
-    by key."""
-    width = 2 * reach + 1
-    ix = cell % nx
-    iy = (cell // nx) % ny
-    iz = cell // (nx * ny)
-    y = iy + row % width - reach
-    z = iz + row // width - reach
-    if nz == 1:
-        z = iz
-    if y < 0 or y >= ny or z < 0 or z >= nz:
-        return int(0), int(0)
-    base = region + nx * (y + ny * z)
-    c0 = base + wp.max(ix - reach, 0)
-    c1 = base + wp.min(ix + reach, nx - 1)
-    return cell_start[c0], cell_start[c1 + 1]
-
-
-def n_rows(dim: int, reach: int) -> int:
-    """Rows of cells a particle searches: 2 reach + 1 in 2D, (2 reach + 1)^2 in 3D."""
-    return (2 * reach + 1) ** (dim - 1)

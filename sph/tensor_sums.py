@@ -14,7 +14,18 @@ import warp as wp
 
 from sph.kernels import kernel_functions
 from sph.kinds import FLUID
-from sph.scheme import Scheme, neighbour_row, n_rows
+from sph.neighbour_loop import BOUNDARY_REGION, FLUID_REGION, make_neighbour_loop
+from sph.scheme import Scheme
+
+
+@wp.struct
+class TensorSumData:
+    """What a tensor-sum pair reads: the neighbours' arrays and particle i's velocity."""
+
+    vel: wp.array(dtype=wp.vec3)
+    rho: wp.array(dtype=float)
+    mass: wp.array(dtype=float)
+    vi: wp.vec3
 
 
 @functools.lru_cache(maxsize=None)
@@ -25,10 +36,13 @@ def make_tensor_sum_kernel(s: Scheme, pair, finish):
     and column zero.
     """
     _, F = kernel_functions(s.kernel, s.dim, s.h)
-    rows = n_rows(s.dim, s.cells_per_support)
-    reach = s.cells_per_support
-    support2 = s.support**2
-    images, near, separation, image_vector, _ = s.mirror
+    _, _, _, image_vector, _ = s.mirror
+
+    @wp.func
+    def tensor_pair(m: wp.mat33, d: TensorSumData, j: int, image: int, region: int, r_ij: wp.vec3, r2: float):
+        return m + pair(r_ij, image_vector(d.vel[j], image) - d.vi, d.mass[j] / d.rho[j], F(wp.sqrt(r2)) * r_ij)
+
+    neighbour_loop = make_neighbour_loop(s, tensor_pair)
 
     @wp.kernel(module="unique", enable_backward=False)
     def tensor_sum(
@@ -48,21 +62,12 @@ def make_tensor_sum_kernel(s: Scheme, pair, finish):
         i = wp.tid() + offset
         if kind[i] != FLUID:
             return
-        xi = pos[i]
-        near_plane = near(xi)
-        vi = vel[i]
-        n_cells = nx * ny * nz
-        cell = keys[i] % n_cells
-        m = wp.mat33(0.0)
-        for reg in range(2):
-            for row in range(rows):
-                start, end = neighbour_row(cell, row, reach, n_cells * (1 - reg), nx, ny, nz, cell_start)
-                for j in range(start, end):
-                    for image in range(wp.static(images)):
-                        r_ij = separation(xi, pos[j], image, j == i, near_plane)
-                        r2 = wp.dot(r_ij, r_ij)
-                        if r2 < support2:
-                            m += pair(r_ij, image_vector(vel[j], image) - vi, mass[j] / rho[j], F(wp.sqrt(r2)) * r_ij)
+        d = TensorSumData()
+        d.vel = vel
+        d.rho = rho
+        d.mass = mass
+        d.vi = vel[i]
+        m = neighbour_loop(i, pos[i], FLUID_REGION, BOUNDARY_REGION + 1, wp.mat33(0.0), d, pos, keys, cell_start, nx, ny, nz)
         out[i] = finish(m)
 
     return tensor_sum

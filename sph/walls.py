@@ -26,7 +26,26 @@ import warp as wp
 
 from sph.eos import tait_functions
 from sph.kernels import kernel_functions
-from sph.scheme import Scheme, neighbour_row, n_rows
+from sph.neighbour_loop import FLUID_REGION, make_neighbour_loop
+from sph.scheme import Scheme
+
+
+@wp.struct
+class WallSums:
+    """The sums of eq. 27 over a wall particle's fluid neighbours f: sum W_wf, sum p_f W_wf,
+    sum rho_f r_wf W_wf."""
+
+    w: float
+    pw: float
+    rrw: wp.vec3
+
+
+@wp.struct
+class WallData:
+    """What a wall-fluid pair reads: the fluid's pressure and density."""
+
+    press: wp.array(dtype=float)
+    rho: wp.array(dtype=float)
 
 
 @functools.lru_cache(maxsize=None)
@@ -34,14 +53,20 @@ def make_adami_wall_kernel(s: Scheme):
     """Wall pressure, density and mass of every boundary particle (Adami et al. 2012)."""
     W, _ = kernel_functions(s.kernel, s.dim, s.h)
     _, tait_density = tait_functions(s.rho0, s.b, s.gamma)
-    rows = n_rows(s.dim, s.cells_per_support)
-    reach = s.cells_per_support
-    support2 = s.support**2
     gravity = wp.vec3(*s.gravity)
     moving = s.moving_bodies
     rho0 = s.rho0
     floored = s.wall_suction != "allowed"
-    images, near, separation, _, _ = s.mirror
+
+    @wp.func
+    def wall_pair(acc: WallSums, d: WallData, j: int, image: int, region: int, r_wf: wp.vec3, r2: float):
+        w = W(wp.sqrt(r2))
+        acc.w += w
+        acc.pw += d.press[j] * w
+        acc.rrw += d.rho[j] * w * r_wf
+        return acc
+
+    neighbour_loop = make_neighbour_loop(s, wall_pair, own_region=False)
 
     @wp.kernel(module="unique", enable_backward=False)
     def adami_wall_state(
@@ -62,33 +87,24 @@ def make_adami_wall_kernel(s: Scheme):
         i = wp.tid() + offset
         if kind[i] < 0:
             return
-        xi = pos[i]
-        near_plane = near(xi)
-        sum_w = float(0.0)
-        sum_pw = float(0.0)
-        sum_rrw = wp.vec3(0.0)
-        n_cells = nx * ny * nz
-        for row in range(rows):
-            start, end = neighbour_row(keys[i] % n_cells, row, reach, n_cells, nx, ny, nz, cell_start)
-            for j in range(start, end):
-                for image in range(wp.static(images)):
-                    r_wf = separation(xi, pos[j], image, False, near_plane)
-                    r2 = wp.dot(r_wf, r_wf)
-                    if r2 < support2:
-                        w = W(wp.sqrt(r2))
-                        sum_w += w
-                        sum_pw += press[j] * w
-                        sum_rrw += rho[j] * w * r_wf
+        d = WallData()
+        d.press = press
+        d.rho = rho
+        sums = WallSums()
+        sums.w = float(0.0)
+        sums.pw = float(0.0)
+        sums.rrw = wp.vec3(0.0)
+        sums = neighbour_loop(i, pos[i], FLUID_REGION, FLUID_REGION + 1, sums, d, pos, keys, cell_start, nx, ny, nz)
         p = float(0.0)
-        if sum_w > 0.0:
+        if sums.w > 0.0:
             body_force = gravity
             if wp.static(moving):
                 body_force = gravity - wall_acc[i]
-            p = (sum_pw + wp.dot(body_force, sum_rrw)) / sum_w
+            p = (sums.pw + wp.dot(body_force, sums.rrw)) / sums.w
             if wp.static(floored):  # the wall pushes, never pulls (Physics.wall_suction)
                 p = wp.max(p, 0.0)
         rho_w = tait_density(p)
-        if sum_w == 0.0:
+        if sums.w == 0.0:
             rho_w = rho0
         press[i] = p
         rho[i] = rho_w

@@ -4,33 +4,47 @@ import numpy as np
 import pytest
 import warp as wp
 
-from sph import FLUID
+from sph import FLUID, Physics
+from sph.neighbour_loop import BOUNDARY_REGION, FLUID_REGION, make_neighbour_loop
 from sph.neighbours import CellGrid, CellList, search_cell_starts
-from sph.scheme import n_rows, neighbour_row
+from sph.scheme import Scheme
 
 
-@wp.kernel
-def count_pairs(pos: wp.array(dtype=wp.vec3d), keys: wp.array(dtype=int), cell_start: wp.array(dtype=int), nx: int, ny: int, nz: int, rows: int, reach: int, radius2: float, out: wp.array(dtype=int), pair_sum: wp.array(dtype=int), pid: wp.array(dtype=int)):
-    i = wp.tid()
-    c = int(0)
-    s = int(0)
-    n_cells = nx * ny * nz
-    for region in range(2):
-        for row in range(rows):
-            start, end = neighbour_row(keys[i] % n_cells, row, reach, region * n_cells, nx, ny, nz, cell_start)
-            for j in range(start, end):
-                if j != i:
-                    d = wp.vec3(pos[i] - pos[j])
-                    if wp.dot(d, d) < radius2:
-                        c += 1
-                        s += pid[j]
-    out[i] = c
-    pair_sum[i] = s
+@wp.struct
+class PairCount:
+    pairs: int
+    pid_sum: int
 
 
+@wp.func
+def count_pair(acc: PairCount, pid: wp.array(dtype=int), j: int, image: int, region: int, r_ij: wp.vec3, r2: float):
+    acc.pairs += 1
+    acc.pid_sum += pid[j]
+    return acc
+
+
+def count_pairs(scheme):
+    """Kernel counting each particle's pairs within the support, and summing their ids, through
+    the neighbour loop of ``scheme`` over both regions."""
+    loop = make_neighbour_loop(scheme, count_pair)
+
+    @wp.kernel(module="unique", enable_backward=False)
+    def count(pos: wp.array(dtype=wp.vec3d), keys: wp.array(dtype=int), cell_start: wp.array(dtype=int), nx: int, ny: int, nz: int, pid: wp.array(dtype=int), out: wp.array(dtype=int), pair_sum: wp.array(dtype=int)):
+        i = wp.tid()
+        acc = PairCount()
+        acc = loop(i, pos[i], FLUID_REGION, BOUNDARY_REGION + 1, acc, pid, pos, keys, cell_start, nx, ny, nz)
+        out[i] = acc.pairs
+        pair_sum[i] = acc.pid_sum
+
+    return count
+
+
+@pytest.mark.parametrize("mirror", [False, True], ids=["whole", "mirror"])
 @pytest.mark.parametrize("reach", [1, 2])
 @pytest.mark.parametrize("dim", [2, 3])
-def test_cell_search_equals_brute_force(dim, reach):
+def test_neighbour_loop_visits_the_pairs_that_brute_force_finds(dim, reach, mirror):
+    """Every pair within the support once, i itself excluded; with a symmetry plane (x = 0 here)
+    also every mirror image within the support, i's own included."""
     rng = np.random.default_rng(1)
     n = 400
     pts = rng.uniform(0, 1, (n, 3))
@@ -38,7 +52,10 @@ def test_cell_search_equals_brute_force(dim, reach):
         pts[:, 2] = 0.0
     boundary = rng.uniform(size=n) < 0.3  # a mix of boundary (body 0) and fluid particles
     radius = 0.15
-    grid = CellGrid.covering((0, 0, 0), (1, 1, 1), radius / reach, dim)
+    physics = Physics(c0=1.0, h_over_dp=1.0, cells_per_support=reach)
+    scheme = Scheme.from_physics(physics, dim, radius / 2, False, False, (0, 0.0) if mirror else None)
+    assert scheme.support == radius
+    grid = CellGrid.covering((0, 0, 0), (1, 1, 1), scheme.cell, dim)
     cells = CellList(grid, n, "cpu")
     pos = wp.array(pts, dtype=wp.vec3d, device="cpu")
     kind = wp.array(np.where(boundary, 0, int(FLUID)).astype(np.int32), dtype=int, device="cpu")
@@ -51,13 +68,19 @@ def test_cell_search_equals_brute_force(dim, reach):
     assert np.all(kind.numpy()[: boundary.sum()] == 0), "boundary particles come first"
     out = wp.zeros(n, dtype=int, device="cpu")
     psum = wp.zeros(n, dtype=int, device="cpu")
-    wp.launch(count_pairs, n, inputs=[pos, cells.keys, cells.cell_start, *grid.dims, n_rows(dim, reach), reach, radius**2, out, psum, pid], device="cpu")
+    wp.launch(count_pairs(scheme), n, inputs=[pos, cells.keys, cells.cell_start, *grid.dims, pid, out, psum], device="cpu")
     sorted_pts = pos.numpy()
     ids = pid.numpy()
     d2 = ((sorted_pts[:, None, :] - sorted_pts[None, :, :]) ** 2).sum(-1)
     mask = (d2 < radius**2) & ~np.eye(n, dtype=bool)
-    np.testing.assert_array_equal(out.numpy(), mask.sum(1))
-    np.testing.assert_array_equal(psum.numpy(), (mask * ids[None, :]).sum(1))
+    pairs, pid_sums = mask.sum(1), (mask * ids[None, :]).sum(1)
+    if mirror:
+        images = sorted_pts * (-1.0, 1.0, 1.0)
+        image_mask = ((sorted_pts[:, None, :] - images[None, :, :]) ** 2).sum(-1) < radius**2
+        assert image_mask.any()
+        pairs, pid_sums = pairs + image_mask.sum(1), pid_sums + (image_mask * ids[None, :]).sum(1)
+    np.testing.assert_array_equal(out.numpy(), pairs)
+    np.testing.assert_array_equal(psum.numpy(), pid_sums)
     assert set(ids) == set(range(n))
 
 

@@ -1,0 +1,134 @@
+"""The loop over a particle's neighbours, written once for every pair kernel.
+
+A pair kernel sums, for a particle i, a quantity over the particles j within the kernel support
+2h of it (and, with a plane of symmetry, over their mirror images j', :mod:`sph.mirror`). The
+particles are sorted by cell (:mod:`sph.neighbours`), so the candidates j of one row of cells
+along x are one contiguous index range: the loop runs over the regions searched (fluid, then
+boundary particles), the rows of cells around i's cell (:func:`neighbour_row`), the particles
+of each row and their images, in that order, and hands every pair within the support to the
+kernel's per-pair function. That order is the summation order, the same in every kernel and on
+every device.
+
+:func:`make_neighbour_loop` builds the loop around a per-pair ``wp.func``; the kernel that calls
+it keeps what is particular to it (which particles take part, their own terms, what is written).
+The per-pair function receives and returns the kernel's accumulator (a ``wp.struct`` of its
+sums) and reads the neighbour's data through a second struct (its arrays and the values of
+particle i), so the loop reads no more per neighbour than the position it tests.
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import Any
+
+import warp as wp
+
+from sph.scheme import Scheme
+
+wp.set_module_options({"enable_backward": False})
+
+FLUID_REGION = wp.constant(0)
+"""Region index of the fluid particles (and inlet buffers): sort keys from n_cells."""
+BOUNDARY_REGION = wp.constant(1)
+"""Region index of the boundary particles: sort keys from 0."""
+
+
+@wp.func
+def neighbour_row(cell: int, row: int, reach: int, region: int, nx: int, ny: int, nz: int, cell_start: wp.array(dtype=int)):
+    """Index range [start, end) of the sorted particles of one region (key offset ``region``:
+    0 for boundary particles, n_cells for fluid) in row ``row`` of the cells within ``reach``
+    cells of ``cell``: rows run over (dy, dz) in [-reach, reach]^2 (2D: dz = 0); each row spans
+    the cells ix - reach ... ix + reach, contiguous in memory because the particles are sorted
+    by key."""
+    width = 2 * reach + 1
+    ix = cell % nx
+    iy = (cell // nx) % ny
+    iz = cell // (nx * ny)
+    y = iy + row % width - reach
+    z = iz + row // width - reach
+    if nz == 1:
+        z = iz
+    if y < 0 or y >= ny or z < 0 or z >= nz:
+        return int(0), int(0)
+    base = region + nx * (y + ny * z)
+    c0 = base + wp.max(ix - reach, 0)
+    c1 = base + wp.min(ix + reach, nx - 1)
+    return cell_start[c0], cell_start[c1 + 1]
+
+
+def n_rows(dim: int, reach: int) -> int:
+    """Rows of cells a particle searches: 2 reach + 1 in 2D, (2 reach + 1)^2 in 3D."""
+    return (2 * reach + 1) ** (dim - 1)
+
+
+@functools.lru_cache(maxsize=None)
+def make_neighbour_loop(s: Scheme, pair, mirror: bool = True, own_region: bool = True):
+    """The neighbour loop of scheme ``s`` around the per-pair function ``pair``.
+
+    Parameters
+    ----------
+    s : Scheme
+        Kernel support, cells per support, dimension and symmetry plane.
+    pair : wp.func
+        ``pair(acc, ctx, j, image, region, r_ij, r2) -> acc``: the accumulator after pair
+        (i, j) — j the sorted index of the neighbour, ``image`` 0 for j itself and 1 for its
+        mirror image, ``region`` :data:`FLUID_REGION` or :data:`BOUNDARY_REGION`, r_ij = x_i -
+        x_j [m] (x_j' for the image) and r2 = |r_ij|^2 < (2h)^2 [m^2].
+    mirror : bool
+        Visit the mirror images of the scheme's symmetry plane (False: the neighbours only).
+    own_region : bool
+        Particle i lies in one of the regions searched, so the pair of i with itself is skipped.
+        False (a wall particle searching the fluid, a fluid particle searching the walls)
+        drops the test from the innermost loop, where it would cost as much as the rest of a
+        light pair's work on the CPU.
+
+    Returns
+    -------
+    wp.func
+        ``loop(i, xi, first_region, end_region, acc, ctx, pos, keys, cell_start, nx, ny, nz) ->
+        acc``: ``acc`` after every pair of particle i (at x_i [m]) with the neighbours of the
+        regions ``first_region`` <= region < ``end_region`` (i itself excluded).
+    """
+    rows = n_rows(s.dim, s.cells_per_support)
+    reach = s.cells_per_support
+    support2 = s.support**2
+    mirror_images, near, separation, _, _ = s.mirror
+    images = mirror_images if mirror else 1
+
+    @wp.func
+    def same_particle(i: int, j: int):
+        if wp.static(own_region):
+            return i == j
+        return False
+
+    @wp.func
+    def neighbour_loop(
+        i: int,
+        xi: wp.vec3d,
+        first_region: int,
+        end_region: int,
+        acc: Any,
+        ctx: Any,
+        pos: wp.array(dtype=wp.vec3d),
+        keys: wp.array(dtype=int),
+        cell_start: wp.array(dtype=int),
+        nx: int,
+        ny: int,
+        nz: int,
+    ):
+        near_plane = near(xi)
+        n_cells = nx * ny * nz
+        cell = keys[i] % n_cells
+        for region in range(first_region, end_region):
+            for row in range(rows):
+                start, end = neighbour_row(cell, row, reach, n_cells * (1 - region), nx, ny, nz, cell_start)
+                for j in range(start, end):
+                    for image in range(wp.static(images)):
+                        r_ij = separation(xi, pos[j], image, same_particle(i, j), near_plane)
+                        r2 = wp.dot(r_ij, r_ij)
+                        if r2 >= support2:
+                            continue
+                        acc = pair(acc, ctx, j, image, region, r_ij, r2)
+        return acc
+
+    return neighbour_loop
