@@ -78,9 +78,9 @@ def make_neighbour_loop(s: Scheme, pair, mirror: bool = True, own_region: bool =
         Visit the mirror images of the scheme's symmetry plane (False: the neighbours only).
     own_region : bool
         Particle i lies in one of the regions searched, so the pair of i with itself is skipped.
-        False (a wall particle searching the fluid, a fluid particle searching the walls)
-        drops the test from the innermost loop, where it would cost as much as the rest of a
-        light pair's work on the CPU.
+        False (a wall particle searching the fluid, a fluid particle searching the walls: i is
+        never a candidate) drops the test from the innermost loop, where it would keep the CPU
+        build from simplifying a loop whose candidates are mostly out of reach.
 
     Returns
     -------
@@ -100,6 +100,15 @@ def make_neighbour_loop(s: Scheme, pair, mirror: bool = True, own_region: bool =
         if wp.static(own_region):
             return i == j
         return False
+
+    @wp.func
+    def visit(acc: Any, ctx: Any, j: int, image: int, region: int, r_ij: wp.vec3, r2: float):
+        """The pair within the support, or the accumulator unchanged. An early return, not a
+        conditional assignment in the loop: that would select between two copies of the
+        accumulator at every candidate, which the CPU build does not optimise away for a struct."""
+        if r2 >= support2:
+            return acc
+        return pair(acc, ctx, j, image, region, r_ij, r2)
 
     @wp.func
     def neighbour_loop(
@@ -125,10 +134,7 @@ def make_neighbour_loop(s: Scheme, pair, mirror: bool = True, own_region: bool =
                 for j in range(start, end):
                     for image in range(wp.static(images)):
                         r_ij = separation(xi, pos[j], image, same_particle(i, j), near_plane)
-                        r2 = wp.dot(r_ij, r_ij)
-                        if r2 >= support2:
-                            continue
-                        acc = pair(acc, ctx, j, image, region, r_ij, r2)
+                        acc = visit(acc, ctx, j, image, region, r_ij, wp.dot(r_ij, r_ij))
         return acc
 
     return neighbour_loop
