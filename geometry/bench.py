@@ -16,7 +16,7 @@ from geometry.bucket import double_cup, klemetsen
 from geometry.particles import (boundary_particles_box, boundary_particles_mesh,
                                 boundary_particles_polyline, fill_box, fill_cylinder, fill_mesh)
 
-#: Wall layers used by the boundary cases (the Wendland kernel support, 2h = 3 dp).
+#: Wall layers of the boundary cases: they cover the Wendland support 2h for h = 1.5 dp.
 LAYERS = 3
 
 

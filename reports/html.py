@@ -386,7 +386,7 @@ def write_stability_report(title: str, case: str, description: str, tally: Mappi
     tally : mapping of str to int
         Runs per class, in the order to show.
     rows : sequence of mapping
-        One per run, as shown (:func:`pelton_app.stability.shown_rows`): ``varied``, ``class``,
+        One per run, as the stability matrix shows it: ``varied``, ``class``,
         ``error``, ``steps``, ``run_time`` and ``reason``.
     run_time : float
         The runs' time together [s].
