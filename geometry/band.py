@@ -289,6 +289,8 @@ def band_beneath(surface, dp, depth, origin):
 
 
 def _angle_weighted_vertex_normals(vertices, simplices, face_normals):
+    """Unit pseudo-normal of every vertex: the face normals weighted by the face's angle at the
+    vertex (Bærentzen & Aanæs 2005), the normal that makes the closest-vertex sign test exact."""
     corners = vertices[simplices]
     weights = np.empty(simplices.shape)
     for i in range(3):

@@ -29,10 +29,12 @@ PLANE_TOLERANCE = 1e-7
 
 
 def _section(points):
+    """A closed polygon [m] in the x–y plane as a manifold3d cross-section (non-zero fill)."""
     return manifold3d.CrossSection([np.ascontiguousarray(points)], manifold3d.FillRule.NonZero)
 
 
 def _extrude(section, length):
+    """A cross-section extruded along z over ``length`` [m], centred on the plane z = 0."""
     return manifold3d.Manifold.extrude(section, length).translate((0.0, 0.0, -length / 2.0))
 
 
@@ -105,6 +107,8 @@ def _ellipses(bucket):
 
 
 def _check(solid, bucket, what):
+    """The manifold ``solid`` as a trimesh, or a :class:`GeometryError` naming the ``what`` that
+    could not be built or is not watertight (a boolean of impossible dimensions)."""
     if solid.status() != manifold3d.Error.NoError or solid.is_empty():
         raise GeometryError(f"could not build the {what} of this bucket "
                             f"({solid.status().name}); check its dimensions")

@@ -99,11 +99,13 @@ def _corners(lo, hi):
 
 
 def _lattice(index, dp, origin, dim):
+    """Positions ``origin + (index + 1/2) dp`` [m] of integer lattice indices and their volumes dp^dim."""
     positions = origin + (index + 0.5) * dp
     return positions, np.full(len(positions), dp**dim)
 
 
 def _boundary_set(band, dp):
+    """The band points beneath a wall as a :class:`ParticleSet` of lattice volumes dp^dim."""
     dim = band.positions.shape[1]
     return ParticleSet(band.positions, band.normals, np.full(len(band.positions), dp**dim))
 
