@@ -20,7 +20,11 @@
 * ``DIMS`` (space dimensions it supports, default first), ``DEFAULT_DP`` and ``DP_SERIES``
   (dicts keyed by dimension: the default spacing and the spacings of its convergence study) [m];
 * ``EXTENTS``: the lengths [m] that dp must divide into whole particles, with their names;
-* ``SUMMARY``, ``METRIC`` and ``REFERENCE`` (one line each).
+* ``SUMMARY``, ``METRIC`` and ``REFERENCE`` (one line each);
+* ``ACCEPTANCE`` (:class:`~pelton_app.verify.acceptance.Acceptance`): how a finished run is
+  judged, the tolerance of its error and its further checks (``checks(result, settings) ->
+  list of Check``), each bound with its reason; :mod:`pelton_app.stability` applies them. A case
+  without it (``runner``, a sweep of ``bucket-rotating`` runs) is not classified.
 
 A result's ``extras["curves"]`` lists the plots the report draws as given (profiles against
 their references): ``{"name", "title", "x_label", "y_label", "series": [{"label", "x", "y",

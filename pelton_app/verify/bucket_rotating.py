@@ -65,6 +65,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from pelton_app.verify import bucket_scene, bucket_static, tank
+from pelton_app.verify.acceptance import Acceptance, Check, finite_number, stored_warnings
 from pelton_app.verify.case import Prepared, drive, json_number
 from pelton_app.verify.result import VerifyInputError, VerifyResult
 
@@ -161,15 +162,6 @@ def torque_warnings(relative_speed_ratio, dj_over_dp, dim=2, sector=1):
         return said
     return said + [f"film under-resolved: the water leaves the bucket at w2/w1 = {relative_speed_ratio:.2f} of its relative speed (a bucket keeps 0.8-0.98; "
             f"below {RELATIVE_SPEED_FLOOR:g} the film is too few particles thick at d_j/dp = {dj_over_dp:.3g}): refine dp"]
-
-
-def euler_efficiency(phi, beta_deg, cv=1.0):
-    """Euler hydraulic efficiency 2 (1 − cos β) φ (C_v − φ) [-] (thesis eq. 3.1.6).
-
-    >>> round(euler_efficiency(0.5, 180.0), 6)
-    1.0
-    """
-    return 2.0 * (1.0 - math.cos(math.radians(beta_deg))) * phi * (cv - phi)
 
 
 def check_inputs(dp, device, walls, dim, phi, jet_speed, jet_diameter, pitch_ratio, sector):
@@ -521,6 +513,7 @@ def _window_mean(t, values, window):
 def _summarise(solver, series, inputs, layout, b, profile, device):
     """Torques, power and efficiency against Euler theory."""
     from analysis.torque import passage_period
+    from analysis.turbine import hydraulic_efficiency
 
     t = series.column("t_s")
     loads = solver.body_loads()
@@ -555,8 +548,8 @@ def _summarise(solver, series, inputs, layout, b, profile, device):
     ok = (n > 0) & np.isfinite(mu) & (t >= (layout.window[0] if dim == 2 else 0.0))
     beta = float(np.average(mu[ok], weights=n[ok])) if ok.any() else math.nan
     speed2 = float(np.average(w2[ok], weights=n[ok])) if ok.any() else math.nan
-    theory = euler_efficiency(phi, beta) if math.isfinite(beta) else math.nan
-    theory_design = euler_efficiency(phi, b.exit_angle)
+    theory = float(hydraulic_efficiency(phi, 1.0, beta)) if math.isfinite(beta) else math.nan
+    theory_design = float(hydraulic_efficiency(phi, 1.0, b.exit_angle))
     # the bucket held still (phi = 0): its torque against the momentum theory R M (1 - cos beta)
     static_theory = inputs["R"] * bucket_scene.momentum_flux(profile, d, dim, rho) * (1.0 - math.cos(math.radians(beta))) if phi == 0.0 and math.isfinite(beta) else math.nan
     if phi == 0.0:
@@ -585,3 +578,76 @@ def _summarise(solver, series, inputs, layout, b, profile, device):
         },
     )
 
+
+
+EFFICIENCY_TOLERANCE = 0.15
+"""Largest acceptable relative deviation of the efficiency from Euler's at 0 < phi < 1 [-]:
+Euler keeps the whole relative speed (w2 = w1), and the friction factor k = w2 / w1 of 0.8-0.98
+that the textbooks take (Dixon & Hall 2014, ch. 9) lowers 1 - k cos beta by up to 7 % at
+beta = 110-120 degrees."""
+HELD_TOLERANCE = 0.10
+"""Largest acceptable relative deviation of the torque of a bucket held still (phi = 0) from the
+momentum theory R M (1 - cos beta) [-], as for the static bucket's force."""
+TORQUE_BALANCE = 0.05
+"""Largest relative difference of the body and momentum-balance torques [-]
+(:mod:`analysis.torque`: two independent estimates of one torque)."""
+RUNAWAY_EFFICIENCY = 0.05
+"""Largest efficiency at runaway (phi >= 1) and smallest below it [-]: no power is taken from the
+jet there, but a turning 3D bucket may brake (its outer half moves faster than the jet and meets
+it with its back)."""
+
+
+def error_limit(result):
+    """Tolerance of the case's error at its operating point: :data:`HELD_TOLERANCE` held still,
+    :data:`EFFICIENCY_TOLERANCE` at 0 < phi < 1, none at runaway (phi >= 1: no water is caught
+    and the error is undefined; the checks judge the run)."""
+    phi = float(result["phi"])
+    if phi >= 1.0:
+        return None
+    return HELD_TOLERANCE if phi == 0.0 else EFFICIENCY_TOLERANCE
+
+
+def checks(result, settings):
+    """Checks of a finished ``bucket-rotating`` run, beyond its error (:func:`error_limit`).
+
+    * ``efficiency`` in [-0.05, 4 phi (1 - phi)]: no bucket turns the relative flow further than
+      back on itself (beta = 180 degrees, :func:`analysis.turbine.hydraulic_efficiency`), and a
+      bucket under a jet takes no power from the runner; at runaway (phi >= 1) at most
+      :data:`RUNAWAY_EFFICIENCY`;
+    * ``torque balance``: the momentum-balance torque of the control volume within
+      :data:`TORQUE_BALANCE` of the body torque (at runaway, where the torque is near zero,
+      relative to R rho Q Vj).
+
+    The case's ``warnings`` (:func:`torque_warnings`) flag a film so thin that the water leaves
+    at less than :data:`RELATIVE_SPEED_FLOOR` of its relative speed, or a single 3D bucket,
+    whose passage catches the water its neighbours would shadow.
+
+    Returns
+    -------
+    list of pelton_app.verify.acceptance.Check
+    """
+    phi = float(result["phi"])
+    eta = finite_number(result.get("efficiency"))
+    if phi < 1.0:
+        bound = 4.0 * phi * (1.0 - phi)
+        difference = finite_number(result.get("torque_balance_difference"))
+        return [
+            Check("efficiency", eta, f"in [-0.05, {max(bound, 0.05):.3g}]", eta is not None and -RUNAWAY_EFFICIENCY <= eta <= max(bound, RUNAWAY_EFFICIENCY),
+                  "hydraulic efficiency T omega / (rho Q Vj^3 / 2) [-]; at most Euler's 4 phi (1 - phi) of a 180-degree turn"),
+            Check("torque balance", difference, f"|.| <= {TORQUE_BALANCE:g}", difference is not None and abs(difference) <= TORQUE_BALANCE,
+                  "(momentum-balance torque - body torque) / body torque [-]"),
+        ]
+    # runaway: the torque is near zero, so the two torques are compared on the jet's scale
+    body, balance = finite_number(result.get("torque_body_nm")), finite_number(result.get("torque_balance_nm"))
+    scale = float(result["pitch_diameter_m"]) * float(result["jet_power_w"]) / float(result["jet_speed_m_s"]) ** 2  # R rho Q Vj
+    gap = None if body is None or balance is None else (balance - body) / scale
+    return [
+        Check("efficiency", eta, "<= 0.05", eta is not None and eta <= RUNAWAY_EFFICIENCY,
+              "hydraulic efficiency [-] at runaway: no power taken from the jet (a turning bucket's outer half overtakes the jet and brakes)"),
+        Check("torque balance", gap, f"|.| <= {TORQUE_BALANCE:g}", gap is not None and abs(gap) <= TORQUE_BALANCE,
+              "(momentum-balance torque - body torque) / (R M), M = rho Q Vj the jet's momentum flux [-]"),
+    ]
+
+
+ACCEPTANCE = Acceptance(error_limit, checks, stored_warnings)
+"""How a finished run is judged (:mod:`pelton_app.stability`)."""

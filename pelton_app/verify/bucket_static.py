@@ -64,6 +64,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from pelton_app.verify import bucket_scene, tank
+from pelton_app.verify.acceptance import Acceptance, Check, finite_number, stored_warnings
 from pelton_app.verify.case import Prepared, drive, json_number
 from pelton_app.verify.result import VerifyInputError, VerifyResult
 
@@ -461,3 +462,61 @@ def _summarise(solver, series, inputs, probe, inlet_profile, device):
         },
     )
 
+
+
+CP_RMS_TOLERANCE = 0.10
+"""Largest acceptable RMS deviation of the 3D run's Cp from Klemetsen's six taps [-]: the taps
+rise from 0.105 to 0.419 over the bucket (:data:`MEASURED_CP`, mean 0.27); an error above 0.1, a
+third of that rise, no longer tells the pressure's trend. The 2D section is not the measured
+bucket (its film stays as thick as the jet): there the checks judge the run."""
+FORCE_TOLERANCE = 0.10
+"""Largest relative deviation of the window-mean force along the jet from the momentum theory
+M (1 - cos beta) with the measured outflow beta [-]."""
+OUTFLOW_TOLERANCE = 10.0
+"""Largest deviation of the 3D run's outflow angle from the observed 142.4 degrees [deg]: three
+times the observation's +-3 (:data:`MEASURED_OUTFLOW`); Fluent, CFX and DualSPHysics lie within
+3.4 of it (:data:`PEER_OUTFLOW`)."""
+
+
+def error_limit(result):
+    """Tolerance of the case's error: :data:`CP_RMS_TOLERANCE` in 3D, none in 2D (the section is
+    not the measured bucket)."""
+    return CP_RMS_TOLERANCE if int(result["dim"]) == 3 else None
+
+
+def outflow_check(beta, dim):
+    """The outflow angle: in 3D within :data:`OUTFLOW_TOLERANCE` of the observed 142.4 degrees,
+    in 2D (the section is not the measured bucket) a main outflow turned by 0-180 degrees."""
+    if dim == 3:
+        deviation = None if beta is None else beta - MEASURED_OUTFLOW[0]
+        return Check("outflow", deviation, f"|.| <= {OUTFLOW_TOLERANCE:g} deg", deviation is not None and abs(deviation) <= OUTFLOW_TOLERANCE,
+                     "outflow angle - the observed 142.4 deg [deg]")
+    return Check("outflow", beta, "in (0, 180]", beta is not None and 0.0 < beta <= 180.0, "deflection of the main outflow from the jet [deg]")
+
+
+def checks(result, settings):
+    """Checks of a finished ``bucket-static`` run, beyond its error (:func:`error_limit`).
+
+    * ``force``: the window-mean force along the jet within :data:`FORCE_TOLERANCE` of the
+      momentum theory M (1 - cos beta) with the measured outflow beta;
+    * ``outflow``: :func:`outflow_check`;
+    * ``pressure``: the largest window-mean centreline wall pressure at most
+      :data:`STAGNATION_MARGIN` times the jet's stagnation pressure, the bound of a steady flow
+      (Bernoulli); the case warns beyond it (:func:`stagnation_warnings`: DBC's repulsion).
+
+    Returns
+    -------
+    list of pelton_app.verify.acceptance.Check
+    """
+    force, beta = finite_number(result.get("force_ratio")), finite_number(result.get("outflow_angle_deg"))
+    cp_max, bound = finite_number(result.get("cp_max")), float(result["cp_stagnation"])
+    return [
+        Check("force", force, "within 10 % of 1", force is not None and abs(force - 1.0) <= FORCE_TOLERANCE, "window-mean force along the jet / M (1 - cos beta) [-]"),
+        outflow_check(beta, int(result["dim"])),
+        Check("pressure", None if cp_max is None else cp_max / bound, f"<= {STAGNATION_MARGIN:g}", cp_max is not None and cp_max <= STAGNATION_MARGIN * bound,
+              "largest window-mean centreline wall pressure / the jet's stagnation pressure [-]"),
+    ]
+
+
+ACCEPTANCE = Acceptance(error_limit, checks, stored_warnings)
+"""How a finished run is judged (:mod:`pelton_app.stability`)."""

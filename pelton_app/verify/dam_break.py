@@ -40,6 +40,7 @@ from importlib import resources
 import numpy as np
 
 from pelton_app.verify import tank
+from pelton_app.verify.acceptance import Acceptance, count_zero
 from pelton_app.verify.case import Prepared, check_number, curve, curve_series, drive
 from pelton_app.verify.result import VerifyResult
 
@@ -225,3 +226,24 @@ def run(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_facto
         If the run becomes unstable.
     """
     return drive(prepare(dp, device, walls, dim, alpha=alpha, c0_factor=c0_factor, physics=physics), device)
+
+
+ERROR_TOLERANCE = 0.20
+"""Largest acceptable mean deviation of the surge front from Martin & Moyce (1952) [-]: the
+computed front converges to one about 16 % ahead of the measurement (the experiment's gate
+opened over a finite time, which the instantaneous release of the simulation does not model)."""
+
+
+def checks(result, settings):
+    """Checks of a finished ``dam-break`` run, beyond its error (:data:`ERROR_TOLERANCE`):
+    ``mass``, no particle removed from the closed tank.
+
+    Returns
+    -------
+    list of pelton_app.verify.acceptance.Check
+    """
+    return [count_zero("mass", result.get("removed"), "particles removed from the closed tank [-]")]
+
+
+ACCEPTANCE = Acceptance(ERROR_TOLERANCE, checks)
+"""How a finished run is judged (:mod:`pelton_app.stability`)."""

@@ -47,6 +47,7 @@ import math
 import numpy as np
 
 from pelton_app.verify import tank
+from pelton_app.verify.acceptance import Acceptance, Check, count_zero, finite_number
 from pelton_app.verify.case import Prepared, check_number, curve, curve_series, drive, layer_means
 from pelton_app.verify.result import VerifyInputError, VerifyResult
 
@@ -213,3 +214,42 @@ def run(dp=None, device="cpu", walls="adami", dim=None, *, t_end=T_END, alpha=AL
         If the run becomes unstable.
     """
     return drive(prepare(dp, device, walls, dim, t_end=t_end, alpha=alpha, c0_factor=c0_factor, physics=physics), device)
+
+
+ERROR_TOLERANCE = 0.05
+"""Largest acceptable relative L2 pressure error against rho0 g (H - z) [-]: 5 % of the
+hydrostatic head, a pressure field an engineer can read the load of a wall from."""
+REST_SPEED = 0.05
+"""Largest fluid speed at the end, in units of the gravity wave speed sqrt(g H) [-]: water at
+rest that moves faster than 5 % of it carries a spurious flow."""
+
+
+def checks(result, settings):
+    """Checks of a finished ``hydrostatic`` run, beyond its error (:data:`ERROR_TOLERANCE`).
+
+    * ``at rest``: fluid speed at the end <= :data:`REST_SPEED` sqrt(g H);
+    * ``mass``: no particle removed from the closed tank;
+    * ``penetration``: no fluid particle through a wall.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`run` returned (``VerifyResult.to_dict``).
+    settings : dict
+        The run's settings (unused: the bounds follow from the case's fixed depth).
+
+    Returns
+    -------
+    list of pelton_app.verify.acceptance.Check
+    """
+    speed = finite_number(result.get("max_speed_m_s"))
+    bound = REST_SPEED * math.sqrt(tank.GRAVITY * DEPTH)
+    return [
+        Check("at rest", speed, f"<= {bound:.3g} m/s", speed is not None and speed <= bound, "largest fluid speed at the end [m/s]"),
+        count_zero("mass", result.get("removed"), "particles removed from the closed tank [-]"),
+        count_zero("penetration", result.get("penetrating"), "fluid particles beyond a wall [-]"),
+    ]
+
+
+ACCEPTANCE = Acceptance(ERROR_TOLERANCE, checks)
+"""How a finished run is judged (:mod:`pelton_app.stability`)."""

@@ -11,7 +11,8 @@ tU/L = 1.
 * **3D**: the thesis set-up, a round jet on a plate of 0.4 m x 0.4 m (2d x 2d), the inlet plane
   at 2d + L above the plate (the top of the thesis's cylinder).
 * **2D**: a slot jet of width d on a plate 6d wide, the inlet plane at 3d + L above the plate.
-  The slot needs the longer column and the wider plate: by the free-streamline solution below,
+  The slot needs the longer column and the wider plate: by the free-streamline solution
+  (:mod:`analysis.impingement`),
   the axis pressure of a plane jet decays slowly upstream of the plate (0.31 p_s at 1.2 d,
   0.02 p_s at 2.2 d, 0.002 p_s at 3 d), and an inlet that imposes U0 and zero pressure at a
   plane where the jet should already have slowed down raises the stagnation pressure above
@@ -30,7 +31,7 @@ Outputs (all at the write instants, every :data:`OUTPUT_DT` L/U0 as in the thesi
   a probe on the axis :data:`PROBE_HEIGHT` spacings above the plate surface: the kernel
   interpolation of the fluid pressure with the linear moving-least-squares correction and a
   Shepard completeness check (:func:`analysis.probes.interpolate`; an empty probe, before the
-  jet arrives or while the water rebounds, reads NaN and is left out). By the solution below,
+  jet arrives or while the water rebounds, reads NaN and is left out). By that solution,
   the exact pressure there is 1 - 0.6 % (d/dp = 10) to 1 - 0.04 % (d/dp = 40) of p_s. The pressure
   of the plate's surface-layer particles next to the axis (Adami walls: extrapolated from the
   fluid, half a spacing below the surface; DBC: their own equation of state) is reported
@@ -43,27 +44,14 @@ Outputs (all at the write instants, every :data:`OUTPUT_DT` L/U0 as in the thesi
   included, reported as ``thesis_window_error``), and ``scatter``, the standard deviation of
   p_s over the same window relative to 1/2 rho U0^2;
 * the **wall pressure profile** P_w/P_s against r/d (x/d in 2D), the surface-layer wall pressure
-  averaged over the window, against the reference :func:`reference_profile`;
+  averaged over the window, against the reference :func:`analysis.impingement.wall_pressure_profile`;
 * the **force** on the plate, averaged over the window, against the momentum flux rho Q U0;
 * **penetration**: fluid particles below the plate surface (within its extent) at tU/L = 2, the
   thesis's count.
 
-The reference profiles. In 2D the exact one: the free-streamline (hodograph) solution of an
-inviscid plane jet of width d striking an infinite plate. With :math:`\omega = (u - iv)/U_0`,
-the complex potential :math:`w = (U_0 d / \pi) \ln[(1 - \omega^2) / (1 + \omega^2)]` maps the
-quarter disc of the hodograph onto the half flow (wall, axis and free surface are streamlines),
-and :math:`dz = dw / (U_0 \omega)` gives along the wall, with q = u/U0,
-
-.. math:: \frac{x}{d} = \frac{2}{\pi}\left(\operatorname{artanh} q + \arctan q\right),
-          \qquad \frac{P_w}{P_s} = 1 - q^2,
-
-whose integral is exactly rho U0^2 d (Milne-Thomson 1968, ch. XI; Gurevich 1965). In 3D,
-where the axisymmetric problem has no closed form, the Gaussian form of the impingement-region
-wall pressure that Beltaos & Rajaratnam (1974, 1977) fitted to their measurements,
-:math:`P_w/P_s = \exp(-k (r/d)^2)`, with k = 2 set here by the momentum balance
-:math:`\int P_w 2\pi r\,dr = \rho U_0^2 \pi d^2/4` (their fitted widths are for turbulent jets at
-a nozzle distance of several d, not for this short laminar-core jet; the paper itself was not
-at hand, so only the form is taken from it).
+The reference profiles are the free-streamline solution of the plane jet (2D) and the
+momentum-balanced Gaussian of Beltaos & Rajaratnam's form (3D),
+:func:`analysis.impingement.wall_pressure_profile`.
 
 Scheme: Wendland kernel, h = 1.7 dp, c0 = :data:`C0_FACTOR` U0, artificial viscosity
 :data:`ALPHA`, delta-SPH of Fourtakas et al. (2019) with delta = 0.1, CFL 0.2
@@ -86,6 +74,7 @@ import math
 import numpy as np
 
 from pelton_app.verify import tank
+from pelton_app.verify.acceptance import Acceptance, Check, count_zero, finite_number
 from pelton_app.verify.case import Prepared, check_number, curve, curve_series, drive, json_number
 from pelton_app.verify.result import VerifyInputError, VerifyResult
 
@@ -234,46 +223,6 @@ def penetration_warnings(most, deepest_dp, when_tU_L):
     where = "past the plate's first particle layer (a leak)" if deepest_dp > 0.5 else "inside the outer half-spacing of the plate's first particle layer"
     return [f"fluid below the plate surface: {most} particles at tU/L = {when_tU_L:.2g}, up to {deepest_dp:.3g} dp deep, {where}: "
             "the wall is not a hard one under the impact"]
-
-
-def reference_profile(r_over_d, dim):
-    """Wall pressure P_w / P_s of a jet normal to an infinite plate (see the module docstring).
-
-    Parameters
-    ----------
-    r_over_d : array_like
-        Distance from the axis over the jet diameter (slot width in 2D) [-].
-    dim : {2, 3}
-        2: exact free-streamline solution of the plane jet; 3: the Gaussian of Beltaos &
-        Rajaratnam's form with the width set by the momentum balance, exp(-2 (r/d)^2).
-
-    Returns
-    -------
-    numpy.ndarray
-        P_w / P_s [-].
-
-    Examples
-    --------
-    Both integrate to the momentum flux, rho U0^2 d (2D) and rho U0^2 pi d^2 / 4 (3D), in units
-    of P_s d = rho U0^2 d / 2 and P_s d^2:
-
-    >>> x = np.linspace(0.0, 12.0, 240001)
-    >>> round(float(2.0 * np.trapezoid(reference_profile(x, 2), x)), 3)
-    2.0
-    >>> round(float(np.trapezoid(2.0 * np.pi * x * reference_profile(x, 3), x) / (np.pi / 2.0)), 6)
-    1.0
-    """
-    x = np.abs(np.asarray(r_over_d, dtype=float))
-    if dim == 3:
-        return np.exp(-2.0 * x**2)
-    # invert x = (2/pi)(artanh q + arctan q) for q in [0, 1) by bisection (monotone in q)
-    lo, hi = np.zeros_like(x), np.ones_like(x)
-    for _ in range(60):
-        q = 0.5 * (lo + hi)
-        below = (2.0 / math.pi) * (np.arctanh(np.minimum(q, 1.0 - 1e-16)) + np.arctan(q)) < x
-        lo, hi = np.where(below, q, lo), np.where(below, hi, q)
-    q = 0.5 * (lo + hi)
-    return 1.0 - q**2
 
 
 def plate_particles(dim, dp, width, layers):
@@ -426,6 +375,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
         For an unusable dp, dim, wall condition, device, alpha, c0_factor, jet speed, output
         interval or a t_end before the window.
     """
+    from analysis.impingement import wall_pressure_profile
     from analysis.noise import velocity_noise
     from analysis.probes import interpolate
     from sph.inlets import volume_flow
@@ -489,7 +439,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
         which = np.digitize(radius[surface] / d, edges) - 1
         mean_surface = surface_p[window].mean(axis=0) if window.any() else np.full(int(surface.sum()), np.nan)
         binned = [json_number(mean_surface[which == k].mean()) if np.any(which == k) else None for k in range(PROFILE_BINS)]
-        reference = reference_profile(centres, dim)
+        reference = wall_pressure_profile(centres, dim)
 
         momentum = rho0 * volume_flow(inlet.profile, d, dim) * U
         force = -solver.body_loads().mean_force("plate", WINDOW[0] * time_unit, WINDOW[1] * time_unit)[dim - 1]
@@ -607,3 +557,88 @@ def _deviation(ratios):
     if len(r) == 0:
         return math.nan, math.nan, math.nan, math.nan
     return float(np.mean(np.abs(r - 1.0))), float(np.std(r)), float(np.mean(r)), float(np.median(r))
+
+
+ERROR_TOLERANCE = 0.15
+r"""Largest acceptable error (mean deviation of the stagnation pressure from Bernoulli) [-]: the
+thesis's best DualSPHysics v2 run reached 0.085 and DualSPHysics 5.4 0.08-0.11 at d/dp = 20
+(Furnes 2013, ch. 5); an answer further than 15 % from Bernoulli is not one an engineer could use."""
+FORCE_TOLERANCE = 0.10
+"""Largest relative deviation of the window-mean plate force from the momentum flux rho Q U0 [-]:
+a jet turned through 90 degrees delivers exactly rho Q U0."""
+PRESSURE_MARGIN = 2.0
+"""Allowed overshoot of the water hammer p_h on the axis [-] (:func:`checks`)."""
+
+
+def checks(result, settings):
+    r"""Checks of a finished ``jet-plate`` run, beyond its error (:data:`ERROR_TOLERANCE`).
+
+    * ``force``: the window-mean plate force within :data:`FORCE_TOLERANCE` of rho Q U0;
+    * ``mass``: fluid created by the inlet, (fluid at the end + removed - fluid at the start)
+      particle masses, against rho0 Q t_end, within one lattice layer of the cross-section
+      (the inlet creates whole layers); particles that vanish uncounted or an inlet that stops
+      delivering show up here;
+    * ``pressure``: the probe and axis-wall pressures at every write instant within
+      :data:`PRESSURE_MARGIN` p_h, where p_h is the water hammer of the jet's flat front on a
+      rigid plate for the Tait fluid (:func:`analysis.impingement.tait_water_hammer`;
+      Joukowsky's rho0 c0 U0 for c0 >> U0): the contact is one-dimensional until relief
+      arrives from the jet's edges, which only lowers the pressure, so nothing in the flow can
+      compress the water further, nor stretch it further on the rebound from the free surface
+      (which inverts the wave). The discrete impact of a lattice front overshoots p_h (an
+      artificial viscosity alpha = 0.1 is far below the alpha ~ 1 that captures a shock without
+      ringing); the check flags a pressure beyond twice the physical bound, the "p >> rho c0 U"
+      of a non-physical run;
+    * ``penetration``: no fluid particle below the plate surface at tU/L = 2 (the thesis's
+      count; the engine's health check stops a run only for fluid a spacing deep in a wall).
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`run` returned (``VerifyResult.to_dict``).
+    settings : dict
+        The run's settings (``t_end``, ``jet_speed``, ``physics.gamma`` where set).
+
+    Returns
+    -------
+    list of pelton_app.verify.acceptance.Check
+    """
+    from analysis.impingement import tait_water_hammer
+    from sph.inlets import volume_flow
+
+    out = []
+    force = finite_number(result.get("force_ratio"))
+    out.append(Check("force", force, "within 10 % of 1", force is not None and abs(force - 1.0) <= FORCE_TOLERANCE, "window-mean plate force / rho Q U0 [-]"))
+
+    dim, dp = int(result["dim"]), float(result["dp"])
+    speed = float(settings.get("jet_speed", SPEED))
+    duration = float(settings.get("t_end", T_END)) * GAP / speed
+    scene, inlet, _ = jet_scene(dim, dp, duration, speed)
+    site_mass = tank.RHO0 * float(scene.fluid_volumes[0])
+    created = (int(result["fluid_particles"]) + int(result["removed"]) - scene.n_fluid) * site_mass
+    inflow = tank.RHO0 * volume_flow(inlet.profile, inlet.diameter, dim) * duration
+    layer = tank.RHO0 * volume_flow(inlet.profile, inlet.diameter, dim) * dp / max(inlet.profile.v)
+    imbalance = float((created - inflow) / inflow)
+    out.append(Check("mass", imbalance, f"|.| <= {layer / inflow:.3g} (one layer)", abs(created - inflow) <= layer * (1.0 + 1e-9),
+                     "(fluid created by the inlet - rho0 Q t) / (rho0 Q t) [-]"))
+
+    gamma = float(settings.get("physics.gamma", tank.GAMMA))
+    hammer = tait_water_hammer(float(result["c0_over_U0"]), gamma)
+    series = result.get("stagnation", {})
+    readings = [v for name in ("p_rhoU2", "p_wall_rhoU2") for v in series.get(name, []) if finite_number(v) is not None]
+    worst = max(readings, key=abs) / hammer if readings else None
+    out.append(Check("pressure", worst, f"|.| <= {PRESSURE_MARGIN:g}", worst is not None and abs(worst) <= PRESSURE_MARGIN,
+                     "largest |p| on the axis (probe and wall) / Tait water hammer p_h [-]"))
+    out.append(count_zero("penetration", result.get("penetrating"), "fluid particles below the plate surface at tU/L = 2 [-]"))
+    return out
+
+
+def stored_near_wall_warnings(result):
+    """:func:`near_wall_warnings` of a stored result (none for a result without the probe's mean)."""
+    if "mean_ratio" not in result:
+        return []
+    probe, wall = finite_number(result.get("mean_ratio")), finite_number(result.get("wall_mean_ratio"))
+    return near_wall_warnings(math.nan if probe is None else probe, math.nan if wall is None else wall)
+
+
+ACCEPTANCE = Acceptance(ERROR_TOLERANCE, checks, stored_near_wall_warnings)
+"""How a finished run is judged (:mod:`pelton_app.stability`)."""

@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from analysis.turbine import hydraulic_efficiency
 from pelton_app.verify import bucket_rotating, bucket_scene, bucket_static
 from pelton_app.verify.result import EXCLUDED_TOLERANCE, VerifyInputError
 
@@ -128,7 +129,7 @@ def test_rotating_case_refuses_impossible_inputs(kwargs, key):
 
 
 def test_euler_efficiency_peaks_at_half_the_jet_speed():
-    assert bucket_rotating.euler_efficiency(0.5, 165.0) == pytest.approx(0.5 * (1 - math.cos(math.radians(165.0))))
+    assert hydraulic_efficiency(0.5, 1.0, 165.0) == pytest.approx(0.5 * (1 - math.cos(math.radians(165.0))))
 
 
 def test_runner_sweep_from_separate_points_finds_euler_peak():
@@ -141,7 +142,7 @@ def test_runner_sweep_from_separate_points_finds_euler_peak():
     phis = [0.3, 0.4, 0.47, 0.55, 0.7]
     points = []
     for phi in phis:
-        eta = bucket_rotating.euler_efficiency(phi, beta)
+        eta = float(hydraulic_efficiency(phi, 1.0, beta))
         r = VerifyResult(case="bucket-rotating", metric="m", error=0.0, reference="r", wall_s=1.0, particles=10, steps=5, device="cpu",
                          extras={"efficiency": eta, "euler_efficiency": eta, "outflow_angle_deg": beta, "torque_nm": 1.0, "torque_balance_difference": 0.01 * phi,
                                  "design_exit_angle_deg": 165.0, "dim": 3, "walls": "adami", "dp": 0.0037, "dj_over_dp": 10.0, "preset": "double-cup",

@@ -2,7 +2,6 @@
 cores), its reference profiles, and its inputs."""
 
 import json
-import math
 
 import numpy as np
 import pytest
@@ -64,21 +63,6 @@ def test_time_series_and_profile(coarse_2d):
     # 0.03-0.08 p_s below it (0.01-0.07 at d/dp = 20), the tolerance is 0.12 p_s
     assert np.max(np.abs(measured - reference)) < 0.12
     assert np.all(np.diff(measured) < 0.0)
-
-
-def test_free_streamline_profile_of_the_plane_jet():
-    # x / d = (2 / pi)(artanh q + arctan q), P / P_s = 1 - q^2, checked at chosen speeds q
-    q = np.array([0.0, 0.3, 0.72, 0.99])
-    x = (2.0 / math.pi) * (np.arctanh(q) + np.arctan(q))
-    assert jet_plate.reference_profile(x, 2) == pytest.approx(1.0 - q**2, abs=1e-12)
-    # on a plate 2d wide (|x| <= d) the plane jet would leave 0.46 p_s at the edge and carry
-    # (4 / pi) arctan(q_edge) = 0.81 of the momentum flux: why the 2D plate is 6d wide
-    assert jet_plate.reference_profile(1.0, 2) == pytest.approx(0.461, abs=0.001)
-    q_edge = math.sqrt(1.0 - jet_plate.reference_profile(1.0, 2))
-    assert 4.0 / math.pi * math.atan(q_edge) == pytest.approx(0.806, abs=0.001)
-    assert jet_plate.reference_profile(3.0, 2) < 0.002
-    # on the axis (the same formula): 0.31 p_s at the 1.2 d of an inlet too close to the plate
-    assert jet_plate.reference_profile(1.2, 2) == pytest.approx(0.309, abs=0.001)
 
 
 def test_scene_of_the_thesis_3d_setup():

@@ -8,11 +8,12 @@ import pytest
 import typer
 from typer.testing import CliRunner
 
+from analysis.impingement import tait_water_hammer
 from pelton_app import stability
 from pelton_app.commands.stability import stability as stability_command
 from pelton_app.commands.study import sweep_path
 from pelton_app.study import load_sweep
-from pelton_app.verify import bucket_rotating, bucket_static, jet_plate
+from pelton_app.verify import bucket_rotating, bucket_static, dam_break, hydrostatic, jet_plate
 
 DP = 0.02
 T_END = 24.0
@@ -25,7 +26,7 @@ def jet_record(**result):
     The fluid count is what the inlet delivers: the pre-filled column (10 sites x 30 layers) plus
     10 sites per dp of jet travel, U0 t / dp = 40 m/s x 0.024 s / 0.02 m = 48 layers.
     """
-    ph = stability.tait_water_hammer(10.0)
+    ph = tait_water_hammer(10.0)
     base = {"case": "jet-plate", "error": 0.05, "metric": "stagnation pressure", "dim": 2, "dp": DP, "c0_over_U0": 10.0,
             "force_ratio": 1.02, "mean_ratio": 1.0, "wall_mean_ratio": 1.01, "penetrating": 0, "fluid_particles": 300 + 480 - 200, "removed": 200,
             "stagnation": {"tU_L": [0.1, 1.1, 20.0], "p_rhoU2": [None, 0.9 * ph, 0.5], "p_wall_rhoU2": [0.0, -0.5 * ph, 0.5]}}
@@ -39,14 +40,6 @@ def stopped_record(code, particle=17, position=(0.1, -0.002, 0.0), details="3 pa
 
     error = HealthError(CAUSES[code], 0.0031, 412, particle, position, details)
     return {"key": "k", "case": "jet-plate", "settings": {}, "status": "failed", "cause": f"{type(error).__name__}: {error}"}
-
-
-def test_tait_water_hammer_tends_to_joukowsky_and_solves_the_shock():
-    for k in (2.0, 5.0, 40.0):
-        p = stability.tait_water_hammer(k)
-        r = p / (p - 1.0)  # rho/rho0 behind the shock, from p = rho0 U^2 r / (r - 1)
-        assert math.isclose(k**2 / 7.0 * (r**7 - 1.0), p, rel_tol=1e-9)
-    assert 1.0 < stability.tait_water_hammer(40.0) / 40.0 < 1.06
 
 
 def test_a_sound_jet_run_is_within_tolerance():
@@ -66,8 +59,8 @@ def test_a_sound_jet_run_is_within_tolerance():
         ({"force_ratio": 0.85}, "force"),
         ({"fluid_particles": 300 + 480 - 200 - 20}, "mass"),  # two layers of fluid vanished
         ({"removed": 200 + 20}, "mass"),  # more left than came in
-        ({"stagnation": {"tU_L": [1.1], "p_rhoU2": [2.1 * stability.tait_water_hammer(10.0)], "p_wall_rhoU2": [0.5]}}, "pressure"),
-        ({"stagnation": {"tU_L": [1.1], "p_rhoU2": [0.5], "p_wall_rhoU2": [-2.1 * stability.tait_water_hammer(10.0)]}}, "pressure"),
+        ({"stagnation": {"tU_L": [1.1], "p_rhoU2": [2.1 * tait_water_hammer(10.0)], "p_wall_rhoU2": [0.5]}}, "pressure"),
+        ({"stagnation": {"tU_L": [1.1], "p_rhoU2": [0.5], "p_wall_rhoU2": [-2.1 * tait_water_hammer(10.0)]}}, "pressure"),
         ({"stagnation": {"tU_L": [1.1], "p_rhoU2": [None], "p_wall_rhoU2": [None]}}, "pressure"),
         ({"penetrating": 3}, "penetration"),
     ],
@@ -129,8 +122,15 @@ def test_hydrostatic_and_dam_break_records_are_classified_by_their_case():
     assert stability.classify(surge).reason == "mass = 2 (= 0)"
 
 
+def test_every_case_but_the_runner_sweep_is_judged_by_its_own_module():
+    from pelton_app.verify import CASES
+
+    assert list(stability.acceptances()) == [n for n in CASES if n != "runner"]
+    assert all(stability.tolerance(n) is CASES[n].ACCEPTANCE for n in stability.acceptances())
+
+
 def test_a_case_without_tolerances_is_refused(monkeypatch):
-    monkeypatch.delitem(stability.TOLERANCES, "dam-break")
+    monkeypatch.delattr(dam_break, "ACCEPTANCE")
     with pytest.raises(stability.StabilityInputError, match="case 'dam-break' has no stability tolerance"):
         stability.classify({"key": "k", "case": "dam-break", "settings": {}, "status": "ok", "result": {"error": 0.1}})
 
@@ -196,12 +196,12 @@ def test_command_runs_classifies_and_resumes_a_two_run_sweep(tmp_path, app):
 
 
 def test_command_refuses_a_case_without_tolerances_in_one_line(tmp_path, app, monkeypatch):
-    monkeypatch.delitem(stability.TOLERANCES, "hydrostatic")
+    monkeypatch.delattr(hydrostatic, "ACCEPTANCE")
     path = tmp_path / "h.toml"
     path.write_text('[study]\nname = "h"\ncase = "hydrostatic"\n[sweep]\ndp = [0.05]\n')
     result = CliRunner().invoke(app, ["stability", str(path), "--out", str(tmp_path / "out")])
     assert result.exit_code == 2
-    assert result.stderr == "error: case 'hydrostatic' has no stability tolerance: known cases are jet-plate, bucket-static, bucket-rotating, dam-break\n"
+    assert result.stderr == "error: case 'hydrostatic' has no stability tolerance: known cases are dam-break, jet-plate, bucket-static, bucket-rotating\n"
     assert not (tmp_path / "out").exists()
 
 
