@@ -70,7 +70,7 @@ def spheric2_scene(dp: float, h_over_dp: float = 2.0):
     g = 9.81
     physics = Physics(
         h_over_dp=h_over_dp,
-        c0=10.0 * math.sqrt(2 * g * COLUMN[2]),
+        u_max=math.sqrt(2 * g * COLUMN[2]),  # c0 = Physics' c0_factor (10) sqrt(2 g H)
         viscosity=ArtificialViscosity(0.02),
         density_diffusion=DensityDiffusion(0.1, "fourtakas"),
         cfl=0.2,

@@ -52,6 +52,8 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from pelton_app.verify import tank
+
 DEFAULT_CASE = "jet-plate-quick"
 """The shipped case that ``pelton simulate`` runs when no case is named."""
 
@@ -217,7 +219,7 @@ class RunTable(_Table):
     @field_validator("device")
     @classmethod
     def _device_name(cls, device):
-        if device is not None and not re.fullmatch(r"cpu|cuda(:\d+)?", device):
+        if device is not None and not tank.is_device_name(device):
             raise ValueError(f"unknown device {device!r}: use cpu, cuda or cuda:N")
         return device
 
@@ -227,6 +229,15 @@ class OutputsTable(_Table):
 
     snapshots: bool = Field(True, description="Write particle snapshots (.vtp and a .pvd series for ParaView).")
     kinds: Literal["all", "fluid", "boundary"] = Field("all", description="Which particles the snapshots hold.")
+
+
+class EffectivePhysicsTable(BaseModel):
+    """``[effective_physics]``: the :class:`sph.Physics` a run used, every setting filled in
+    (:func:`pelton_app.verify.tank.effective_physics`): Physics' defaults, the case's ``PHYSICS``
+    and the ``[physics]`` overrides. A run writes it into its ``case.toml``; it is a record, not
+    an input: a run rebuilds its physics from the other tables."""
+
+    model_config = ConfigDict(extra="allow")
 
 
 class Case(_Table):
@@ -240,6 +251,7 @@ class Case(_Table):
     resolution: ResolutionTable = Field(default_factory=ResolutionTable)
     run: RunTable = Field(default_factory=RunTable)
     outputs: OutputsTable = Field(default_factory=OutputsTable)
+    effective_physics: EffectivePhysicsTable = Field(default_factory=EffectivePhysicsTable)
 
     @property
     def kind(self) -> str:
@@ -401,7 +413,6 @@ def _check_physics(overrides: dict) -> None:
     """Refuse unknown Physics settings with a suggestion, and values the engine cannot use."""
     from sph import Physics
 
-    from pelton_app.verify import tank
     from pelton_app.verify.result import VerifyInputError
 
     fields = {f.name for f in dataclasses.fields(Physics)} - set(tank.PHYSICS_OWN_KEYS)
@@ -412,7 +423,7 @@ def _check_physics(overrides: dict) -> None:
         if key not in fields:
             raise CaseError(f"unknown key physics.{key}{suggest(key, fields | set(PhysicsTable.model_fields)).replace('mean ', 'mean physics.')}")
     try:
-        tank.physics("adami", 1.0, 0.0, tank.physics_overrides(overrides))
+        tank.physics("adami", 1.0, tank.check_c0_factor(None), 0.0, None, tank.physics_overrides(overrides))
     except (VerifyInputError, TypeError, ValueError) as exc:
         raise CaseError(_name_physics_key(str(exc), overrides)) from None
 
@@ -539,9 +550,13 @@ def load(name_or_path: str | None, overrides=()) -> Case:
     return case
 
 
-def resolved(case: Case, settings: dict) -> Case:
-    """The case with every key the case module resolved filled in (from ``Prepared.settings``)."""
+def resolved(case: Case, settings: dict, physics=None, dim=None) -> Case:
+    """The case with every key the case module resolved filled in (from ``Prepared.settings``)
+    and, given the run's ``physics`` (``Prepared.physics``) and space dimension, its
+    ``[effective_physics]``."""
     data = case.to_dict()
+    if physics is not None:
+        data["effective_physics"] = tank.effective_physics(physics, dim)
     by_keyword = {keyword: key for key, keyword in KEYWORDS.items()}
     for keyword, value in settings.items():
         if keyword == PHYSICS_KEYWORD:
@@ -566,6 +581,7 @@ def describe_keys() -> list:
         for name, sub in field.annotation.model_fields.items():
             rows.append((f"{table}.{name}", sub.description or ""))
     rows.append(("physics.<name>", "Any other key of [physics]: an override of sph.Physics (e.g. shepard_every = 50, density_diffusion = false)."))
+    rows.append(("effective_physics.<name>", "Written by a run into its case.toml: every sph.Physics setting the run used (a record; not read)."))
     return rows
 
 
@@ -645,7 +661,6 @@ def prepare(case: Case, device: str | None = None):
         One line naming the key: what the case's ``prepare`` refuses (dp that does not divide
         the geometry, t_end before a window, ...), or a run larger than the memory available.
     """
-    from pelton_app.verify import tank
 
     module = case.module
     kwargs = case.keywords()

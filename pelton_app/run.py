@@ -3,7 +3,8 @@
 A run directory holds
 
 =============================== ===============================================================
-``case.toml``                   the fully resolved case (every default filled in)
+``case.toml``                   the fully resolved case (every default filled in), with the
+                                run's ``[effective_physics]``: every sph.Physics setting it used
 ``summary.json``                case, name, description, result (``VerifyResult.to_dict()``;
                                 ``{}`` for a run that did not finish), settings (the resolved
                                 case), wall_s, device, particles, particle_slots, steps,
@@ -310,7 +311,7 @@ def simulate(case: cases.Case, directory: Path, prepared, resume: bool = False, 
 
     from pelton_app.verify.case import Series, drive, write_instants
 
-    resolved = cases.resolved(case, prepared.settings)
+    resolved = cases.resolved(case, prepared.settings, prepared.physics, prepared.scene.dim)
     device = prepared.settings.get("device", "cpu")
     directory.mkdir(parents=True, exist_ok=True)
     checkpoint = directory / CHECKPOINT_DIR

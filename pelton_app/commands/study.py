@@ -14,12 +14,13 @@ without a path (``pelton study smoke.toml``) when no such file exists here.
 """
 
 import logging
-import re
 from importlib import resources
 from pathlib import Path
 from typing import Annotated
 
 import typer
+
+from pelton_app.verify import tank
 
 SweepArgument = Annotated[str, typer.Argument(metavar="SWEEP.toml", help="Sweep file; a shipped one (smoke.toml, thesis_sweep.toml) by its name.", show_default=False)]
 SchedulerOption = Annotated[str | None, typer.Option("--scheduler", metavar="ADDRESS", help="Address of a running Dask scheduler, e.g. tcp://host:8786; a LocalCluster if omitted.")]
@@ -68,7 +69,7 @@ def cluster_plan(scheduler, workers, gpus, per_gpu, device):
     """
     n_workers = _positive_int("--workers", workers)
     n_per_gpu = _positive_int("--per-gpu", per_gpu)
-    if device is not None and not re.fullmatch(r"cpu|cuda(:\d+)?", device):
+    if device is not None and not tank.is_device_name(device):
         _fail(f"unknown device {device!r}: use cpu, cuda or cuda:N", 2)
     if gpus is None:
         return {"scheduler": scheduler, "n_workers": n_workers, "gpus": None, "per_gpu": n_per_gpu, "device": device or "cpu"}

@@ -80,8 +80,10 @@ PITCH_RATIO = 20.0
 """Default pitch diameter over jet diameter D / d_j [-] (within the 8-30 of built runners)."""
 ALPHA = 0.1
 """Artificial viscosity coefficient [-]."""
-C0_FACTOR = 10.0
-"""Speed of sound over V_j [-]."""
+PHYSICS = {**bucket_scene.WALL_SETTINGS, "gravity": (0.0, 0.0, 0.0)}
+"""The case's deviations from :class:`sph.Physics`' defaults: the bucket walls
+(:data:`pelton_app.verify.bucket_scene.WALL_SETTINGS`) and no gravity (Euler's turbine
+equation, the reference, takes none)."""
 OUTPUT_DT = 5e-4
 """Write interval [s]."""
 DIMS = (2, 3)
@@ -208,7 +210,7 @@ def make_bucket(preset, bucket, jet_diameter):
 
 def prepare(dp=None, device="cpu", walls="adami", dim=None, *, preset="double-cup", bucket=None, phi=PHI, rpm=None, jet_speed=JET_SPEED,
             jet_diameter=JET_DIAMETER, pitch_ratio=PITCH_RATIO, n_buckets=None, sector=1, profile="uniform", alpha=ALPHA,
-            c0_factor=C0_FACTOR, t_end=None, symmetry_plane=False, physics=None, name=NAME):
+            c0_factor=None, t_end=None, symmetry_plane=False, physics=None, name=NAME):
     """Set up buckets on the pitch circle under a jet.
 
     Parameters
@@ -235,7 +237,8 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, preset="double-cu
     profile : {"uniform", "measured"}, optional
         Jet profile.
     alpha, c0_factor : float, optional
-        Artificial viscosity [-], speed of sound over V_j [-].
+        Artificial viscosity [-], speed of sound over V_j [-] (:class:`sph.Physics`'
+        ``c0_factor`` if None).
     t_end : float, optional
         Simulated time [s]; None: 2D :data:`RELATIVE_PASSES` transits, 3D until the last bucket
         has left the jet and its water has cleared it.
@@ -272,11 +275,11 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, preset="double-cu
         raise VerifyInputError(f"n_buckets must be a whole number of at least 3 (got {n_buckets!r})")
     u = phi * jet_speed
     omega = u / R
-    scheme = tank.physics(walls, c0_factor * jet_speed, alpha, bucket_scene.wall_settings(overrides)).replace(gravity=(0.0, 0.0, 0.0))
+    scheme = tank.physics(walls, jet_speed, c0_factor, alpha, PHYSICS, overrides)
     if dim == 2:
-        scene, layout = _translating_section(b, dp, jet_diameter, inlet_profile, R, omega, z, sector, t_end)
+        scene, layout = _translating_section(b, dp, jet_diameter, inlet_profile, R, omega, z, sector, t_end, scheme.h_over_dp)
     else:
-        scene, layout = _rotating_buckets(b, dp, jet_diameter, inlet_profile, R, omega, z, sector, t_end, symmetry_plane)
+        scene, layout = _rotating_buckets(b, dp, jet_diameter, inlet_profile, R, omega, z, sector, t_end, scheme.h_over_dp, symmetry_plane)
     inputs = dict(name=name, dim=dim, dp=dp, walls=walls, preset=preset, phi=phi, jet_speed=jet_speed, jet_diameter=jet_diameter,
                   pitch_ratio=pitch_ratio, n_buckets=z, sector=sector if dim == 3 else 1, profile=profile, alpha=alpha,
                   c0_factor=c0_factor, symmetry_plane=symmetry_plane, R=R, omega=omega, u=u)
@@ -323,11 +326,11 @@ def jet_profile(profile, jet_speed, jet_diameter):
     return Profile(tuple(np.asarray(shape.r) * jet_diameter / bucket_static.DIAMETER), shape.v)
 
 
-def _translating_section(b, dp, d, profile, R, omega, z, sector, t_end):
+def _translating_section(b, dp, d, profile, R, omega, z, sector, t_end, h_over_dp):
     """2D: the section moving along −y at u = ω R, the jet above it; torque axis R away."""
     from sph import Motion, Scene
 
-    layers = tank.wall_layers()
+    layers = tank.wall_layers(h_over_dp)
     ps = bucket_scene.section_walls(b, dp, layers)
     u = omega * R
     vmax = float(max(profile.v))
@@ -341,13 +344,13 @@ def _translating_section(b, dp, d, profile, R, omega, z, sector, t_end):
     margin = (layers + 2) * dp
     half = 0.5 * b.width + 1.0 * d
     lo = (-half, float(ps.positions[:, 1].min()) - u * t_end - margin)
-    hi = (half, plane_y + (math.ceil(2.0 * tank.H_OVER_DP) + 4) * dp)
+    hi = (half, plane_y + tank.buffer_layers(h_over_dp) * dp)
     scene = Scene(dim=2, dp=dp, domain_lo=lo, domain_hi=hi)
     scene.add_fluid(column, velocities=column_vel, volumes=column_vol)
     axis_point, axis = (-R, 0.0, 0.0), (0.0, 0.0, -1.0)
     scene.add_body("bucket", ps.positions, ps.normals, ps.volumes, motion=Motion.translation((0.0, -u, 0.0)), torque_axis_point=axis_point, torque_axis=axis)
     scene.add_inlet(inlet, duration=t_end)
-    reach = 2.0 * tank.H_OVER_DP * dp + CV_MARGIN * dp
+    reach = 2.0 * h_over_dp * dp + CV_MARGIN * dp
     box = (ps.positions.min(axis=0) - reach, ps.positions.max(axis=0) + reach)
     box[1][1] = tip + FREE_JET * d
     layout = SimpleNamespace(t_end=float(t_end), axis_point=np.array(axis_point), axis=np.array(axis), bodies=["bucket"], middle=0,
@@ -355,14 +358,14 @@ def _translating_section(b, dp, d, profile, R, omega, z, sector, t_end):
     return scene, layout
 
 
-def _rotating_buckets(b, dp, d, profile, R, omega, z, sector, t_end, half=False):
+def _rotating_buckets(b, dp, d, profile, R, omega, z, sector, t_end, h_over_dp, half=False):
     """3D: ``sector`` buckets on the pitch circle about the x axis through (0, 0, −R), the jet on
     x = z = 0 (``half``: the side x > 0, the splitter plane a mirror; the wall lattice, at
     (k + 1/2) dp, has no particle on it)."""
     from geometry.particles import boundary_particles_mesh
     from sph import Motion, Scene
 
-    layers = tank.wall_layers()
+    layers = tank.wall_layers(h_over_dp)
     thick = dataclasses.replace(b, wall_thickness=max(b.wall_thickness, layers * dp))
     ps = boundary_particles_mesh(thick.solid(), dp, layers, fluid_side="front")
     if half:
@@ -395,7 +398,7 @@ def _rotating_buckets(b, dp, d, profile, R, omega, z, sector, t_end, half=False)
     jet_box = np.array([0.5 * d, 0.0, 0.5 * d])
     lo = np.minimum(swept.min(axis=0), -jet_box) - margin
     hi = np.maximum(swept.max(axis=0), jet_box) + margin
-    hi[1] = max(hi[1], top + (math.ceil(2.0 * tank.H_OVER_DP) + 4) * dp)
+    hi[1] = max(hi[1], top + tank.buffer_layers(h_over_dp) * dp)
     if half:
         lo[0] = 0.0
     inlet, column, column_vel, column_vol = bucket_scene.jet(3, dp, d, profile, top, lo[1] + 2.0 * dp, mirror=(0, 0.0) if half else None)
@@ -409,8 +412,8 @@ def _rotating_buckets(b, dp, d, profile, R, omega, z, sector, t_end, half=False)
     scene.add_inlet(inlet, duration=t_end)
     layout = SimpleNamespace(t_end=float(t_end), axis_point=centre, axis=np.array([1.0, 0.0, 0.0]), bodies=names, middle=(sector - 1) // 2,
                              window=(0.0, t_end), angles=angles, omega=omega, R=R, dim=3, reach=reach,
-                             cv_radius=float(r.max()) + (2.0 * tank.H_OVER_DP + CV_MARGIN) * dp,
-                             cv_half_width=float(np.abs(ps.positions[:, 0]).max()) + (2.0 * tank.H_OVER_DP + CV_MARGIN) * dp)
+                             cv_radius=float(r.max()) + (2.0 * h_over_dp + CV_MARGIN) * dp,
+                             cv_half_width=float(np.abs(ps.positions[:, 0]).max()) + (2.0 * h_over_dp + CV_MARGIN) * dp)
     return scene, layout
 
 
@@ -518,7 +521,7 @@ def _summarise(solver, series, inputs, layout, b, profile, device):
     t = series.column("t_s")
     loads = solver.body_loads()
     omega, phi, vj, d, dim = inputs["omega"], inputs["phi"], inputs["jet_speed"], inputs["jet_diameter"], inputs["dim"]
-    rho = tank.RHO0
+    rho = solver.physics.rho0
     r_ = np.linspace(0.0, 0.5 * d, 20001)
     v_ = np.asarray(profile(r_))
     jet_power = 0.5 * rho * (2.0 * np.trapezoid(v_**3, r_) if dim == 2 else 2.0 * math.pi * np.trapezoid(v_**3 * r_, r_))

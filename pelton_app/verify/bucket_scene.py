@@ -38,11 +38,6 @@ WALL_SETTINGS = {"wall_viscosity": 0.0, "wall_tension": False, "penetration_allo
 """
 
 
-def wall_settings(overrides):
-    """The bucket wall settings, under the case's own Physics overrides."""
-    return {**WALL_SETTINGS, **(overrides or {})}
-
-
 def section_walls(bucket, dp, layers):
     """Boundary particles of the section of a bucket's wall (2D: one cup, or both and the splitter).
 

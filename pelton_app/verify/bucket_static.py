@@ -63,6 +63,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from analysis.metrics import STANDARD_GRAVITY
 from pelton_app.verify import bucket_scene, tank
 from pelton_app.verify.acceptance import Acceptance, Check, finite_number, stored_warnings
 from pelton_app.verify.case import Prepared, drive, json_number
@@ -83,8 +84,6 @@ PEER_OUTFLOW = {"Fluent": 140.0, "CFX": 142.0, "DualSPHysics (Furnes 2013)": 139
 """Outflow angles of other solvers [deg] (thesis table 6.4.2)."""
 ALPHA = 0.1
 """Artificial viscosity coefficient [-] (thesis table 6.1.1)."""
-C0_FACTOR = 10.0
-"""Speed of sound over U0 [-] (thesis: c0 ~ 250 m/s = 12.5 U0; the jet-plate case found 10 enough)."""
 T_END = 0.04
 """Simulated time [s]; the second half is the averaging window."""
 OUTPUT_DT = 5e-4
@@ -134,6 +133,12 @@ section keeps attracting pairs: its film, as thick as the jet, has no thin sheet
 and with the floor its stability matrix (d_j/dp = 10) read the force 1.11-1.13 times the
 momentum theory in five runs, excluded 1.2-4.5 % of the water in five and put a particle
 inside the wall at d_j/dp = 20."""
+PHYSICS = {dim: {**bucket_scene.WALL_SETTINGS, **sheet, "gravity": (0.0, -STANDARD_GRAVITY, 0.0)}
+                  for dim, sheet in ((2, SHEET_SETTINGS), (3, SHEET_SETTINGS_3D))}
+"""The case's deviations from :class:`sph.Physics`' defaults, by dimension: the bucket walls
+(:data:`pelton_app.verify.bucket_scene.WALL_SETTINGS`), the sheet settings above, and the
+engine's gravity along -y in 3D as in 2D (the jet runs down y onto the bucket, as in
+Klemetsen's rig)."""
 MIN_ACROSS = 6
 """Fewest particles across the jet [-]."""
 STAGNATION_MARGIN = 1.2
@@ -171,7 +176,7 @@ def jet_profile(profile, jet_speed):
     return measured.scaled(max(measured.v) * jet_speed / JET_SPEED)
 
 
-def prepare(dp=None, device="cpu", walls="adami", dim=None, *, profile="measured", jet_speed=JET_SPEED, alpha=ALPHA, c0_factor=C0_FACTOR, t_end=T_END, symmetry_plane=False, physics=None):
+def prepare(dp=None, device="cpu", walls="adami", dim=None, *, profile="measured", jet_speed=JET_SPEED, alpha=ALPHA, c0_factor=None, t_end=T_END, symmetry_plane=False, physics=None):
     """Set up the jet in the static bucket.
 
     Parameters
@@ -192,7 +197,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, profile="measured
     alpha : float, optional
         Artificial viscosity coefficient [-].
     c0_factor : float, optional
-        Speed of sound over U0 [-].
+        Speed of sound over U0 [-]; :class:`sph.Physics`' ``c0_factor`` if None.
     t_end : float, optional
         Simulated time [s]; the averaging window is its second half.
     symmetry_plane : bool, optional
@@ -227,8 +232,9 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, profile="measured
     inlet_profile = jet_profile(profile, jet_speed)
     overrides = tank.physics_overrides(physics)
 
+    scheme = tank.physics(walls, float(jet_speed), c0_factor, alpha, PHYSICS[dim], overrides)
     bucket = klemetsen()
-    layers = tank.wall_layers()
+    layers = tank.wall_layers(scheme.h_over_dp)
     d = DIAMETER
     if dim == 2:
         ps = bucket_scene.section_walls(bucket, dp, layers)
@@ -240,7 +246,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, profile="measured
     inlet, column, column_vel, column_vol = bucket_scene.jet(dim, dp, d, inlet_profile, plane_y, edge[1], axis_x=EDGE_CLEARANCE * dp, mirror=mirror)
 
     margin = (layers + 2) * dp
-    buffer_top = plane_y + (math.ceil(2.0 * tank.H_OVER_DP) + 4) * dp
+    buffer_top = plane_y + tank.buffer_layers(scheme.h_over_dp) * dp
     lo = [-0.5 * d - 1.5 * d, float(wall_pos[:, 1].min()) - margin]
     hi = [lip[0] + 1.0 * d, buffer_top]
     if dim == 3:
@@ -251,12 +257,10 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, profile="measured
     scene.add_body("bucket", wall_pos, wall_normals, wall_volumes)
     scene.add_inlet(inlet, duration=t_end)
     u0 = float(jet_speed)
-    gravity = (0.0, -tank.GRAVITY, 0.0)
-    scheme = tank.physics(walls, c0_factor * u0, alpha, bucket_scene.wall_settings({**(SHEET_SETTINGS_3D if dim == 3 else SHEET_SETTINGS), **overrides})).replace(gravity=gravity)
 
     probe = _centreline_probe(bucket, wall_pos, dp, dim)
-    h = tank.H_OVER_DP * dp
-    rho_u2 = tank.RHO0 * u0**2
+    h = scheme.h_over_dp * dp
+    rho_u2 = scheme.rho0 * u0**2
     exit_dir = np.array([math.sin(math.radians(bucket.exit_angle)), -math.cos(math.radians(bucket.exit_angle))])
     jet_dir = np.array([0.0, -1.0, 0.0])[:dim]
 
@@ -398,7 +402,7 @@ def _summarise(solver, series, inputs, probe, inlet_profile, device):
         spread = float(math.sqrt(np.average(sd[ok] ** 2 + (mu[ok] - beta) ** 2, weights=n[ok])))
     else:
         beta = spread = math.nan
-    momentum = bucket_scene.momentum_flux(inlet_profile, DIAMETER, dim, tank.RHO0)
+    momentum = bucket_scene.momentum_flux(inlet_profile, DIAMETER, dim, solver.physics.rho0)
     jet_dir = np.array([0.0, -1.0, 0.0])[:dim]
     force = float(solver.body_loads().mean_force("bucket", 0.5 * inputs["t_end"], np.inf)[:dim] @ jet_dir)
     theory = momentum * (1.0 - math.cos(math.radians(beta))) if math.isfinite(beta) else math.nan

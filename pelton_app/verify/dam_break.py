@@ -73,6 +73,9 @@ DEFAULT_DP = {2: COLUMN_WIDTH / 20}
 """Default particle spacing [m]: H/dp = 40."""
 DP_SERIES = {2: (COLUMN_WIDTH / 10, COLUMN_WIDTH / 20, COLUMN_WIDTH / 40)}
 """Spacings of the convergence study [m]: H/dp = 20, 40, 80."""
+PHYSICS = {}
+"""The case's deviations from :class:`sph.Physics`' defaults: none (the tank takes the engine's
+gravity, and its options the walls, c0 and alpha)."""
 METRIC = f"mean relative deviation of the surge front x/a from Martin & Moyce (1952) for T = t sqrt(2g/a) <= {T_MAX:g}"
 REFERENCE = "Martin & Moyce (1952), Phil. Trans. R. Soc. A 244, 312, Fig. 3 (n^2 = 2, a = 2.25 in)"
 SUMMARY = "collapse of a water column (2D): surge front against Martin & Moyce (1952)"
@@ -118,7 +121,7 @@ COLUMNS = {
 """Scalar columns of the time series (one row per write instant), with their units."""
 
 
-def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_factor=tank.C0_FACTOR, physics=None):
+def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_factor=None, physics=None):
     """Check the inputs and build the dam break (:mod:`pelton_app.verify.case` protocol).
 
     Parameters
@@ -135,7 +138,8 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
     alpha : float, optional
         Artificial viscosity coefficient [-].
     c0_factor : float, optional
-        Speed of sound over the expected maximum speed [-].
+        Speed of sound over the expected maximum speed [-]; :class:`sph.Physics`' ``c0_factor``
+        if None.
     physics : dict, optional
         Overrides of the scheme's Physics settings, e.g. ``{"shepard_every": 50,
         "density_diffusion": False}`` (:func:`pelton_app.verify.tank.physics_overrides`).
@@ -158,12 +162,11 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
     overrides = tank.physics_overrides(physics)
     alpha = check_number("alpha", alpha, "-", inclusive=True)
 
-    a, g = COLUMN_WIDTH, tank.GRAVITY
+    a, g = COLUMN_WIDTH, tank.gravity(dim)
     time_scale = math.sqrt(a / (2.0 * g))  # t = T time_scale
-    u_max = math.sqrt(2.0 * g * COLUMN_HEIGHT)
+    scheme = tank.physics(walls, math.sqrt(2.0 * g * COLUMN_HEIGHT), c0_factor, alpha, PHYSICS, overrides)
     region_hi = (TANK_LENGTH, COLUMN_HEIGHT)
-    scene, c0 = tank.tank_scene(dim, dp, region_hi, (0.0, 0.0), (a, COLUMN_HEIGHT), u_max, headroom=COLUMN_HEIGHT, c0_factor=c0_factor)
-    scheme = tank.physics(walls, c0, alpha, overrides)
+    scene = tank.tank_scene(dim, dp, region_hi, (0.0, 0.0), (a, COLUMN_HEIGHT), COLUMN_HEIGHT, scheme)
 
     def sample(solver):
         f = solver.fields()
@@ -202,7 +205,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
     return Prepared(NAME, scene, scheme, T_MAX * time_scale, OUTPUT_DT * time_scale, sample, summarise, settings)
 
 
-def run(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_factor=tank.C0_FACTOR, physics=None):
+def run(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_factor=None, physics=None):
     """Run the 2D dam break and compare its surge front with Martin & Moyce (1952).
 
     Parameters

@@ -69,6 +69,9 @@ DEFAULT_DP = {2: 0.02, 3: 0.04}
 two CPU cores)."""
 DP_SERIES = {2: (0.02, 0.01, 0.005), 3: (0.08, 0.04, 0.02)}
 """Spacings of the convergence study per dimension [m] (H/dp = 20, 40, 80 and 5, 10, 20)."""
+PHYSICS = {}
+"""The case's deviations from :class:`sph.Physics`' defaults: none (the tank takes the engine's
+gravity, and its options the walls, c0 and alpha)."""
 METRIC = "relative L2 error of fluid pressure against rho0 g (H - z) after settling"
 REFERENCE = "exact hydrostatic pressure rho0 g (H - z); test of Adami, Hu & Adams (2012), J. Comput. Phys. 231, 7057"
 SUMMARY = "water at rest in a tank (2D, 3D): pressure against rho0 g (H - z), drift, penetration"
@@ -83,7 +86,7 @@ COLUMNS = {
 """Scalar columns of the time series (one row per write instant), with their units."""
 
 
-def prepare(dp=None, device="cpu", walls="adami", dim=None, *, t_end=T_END, alpha=ALPHA, c0_factor=tank.C0_FACTOR, physics=None, output_every=None):
+def prepare(dp=None, device="cpu", walls="adami", dim=None, *, t_end=T_END, alpha=ALPHA, c0_factor=None, physics=None, output_every=None):
     """Check the inputs and build the hydrostatic tank (:mod:`pelton_app.verify.case` protocol).
 
     Parameters
@@ -101,7 +104,8 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, t_end=T_END, alph
     alpha : float, optional
         Artificial viscosity coefficient [-].
     c0_factor : float, optional
-        Speed of sound over the expected maximum speed [-].
+        Speed of sound over the expected maximum speed [-]; :class:`sph.Physics`' ``c0_factor``
+        if None.
     physics : dict, optional
         Overrides of the scheme's Physics settings, e.g. ``{"shepard_every": 50,
         "density_diffusion": False}`` (:func:`pelton_app.verify.tank.physics_overrides`).
@@ -132,13 +136,14 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, t_end=T_END, alph
     if output_every > t_end:
         raise VerifyInputError(f"output_every = {output_every:g} s is longer than the run, t_end = {t_end:g} s")
 
-    layers = tank.wall_layers()
+    g = tank.gravity(dim)
+    scheme = tank.physics(walls, math.sqrt(2.0 * g * DEPTH), c0_factor, alpha, PHYSICS, overrides)
+    rho0 = scheme.rho0
+    layers = tank.wall_layers(scheme.h_over_dp)
     width = np.full(dim - 1, WIDTH)
     region_hi = np.append(width, DEPTH + layers * dp)
     fluid_hi = np.append(width, DEPTH)
-    u_max = math.sqrt(2.0 * tank.GRAVITY * DEPTH)
-    scene, c0 = tank.tank_scene(dim, dp, region_hi, np.zeros(dim), fluid_hi, u_max, headroom=DEPTH, c0_factor=c0_factor)
-    scheme = tank.physics(walls, c0, alpha, overrides)
+    scene = tank.tank_scene(dim, dp, region_hi, np.zeros(dim), fluid_hi, DEPTH, scheme)
 
     def fluid_state(solver):
         f = solver.fields()
@@ -150,7 +155,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, t_end=T_END, alph
         f, x, start = fluid_state(solver)
         return {
             "t_s": solver.time,
-            "pressure_error": metrics.hydrostatic_pressure_error(f.pressure[f.fluid], x[:, -1], DEPTH, tank.RHO0, tank.GRAVITY),
+            "pressure_error": metrics.hydrostatic_pressure_error(f.pressure[f.fluid], x[:, -1], DEPTH, rho0, g),
             "max_speed_m_s": float(np.linalg.norm(f.velocity[f.fluid], axis=1).max()),
             "max_displacement_m": float(np.linalg.norm(x - start, axis=1).max()),
         }
@@ -159,9 +164,9 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, t_end=T_END, alph
         f, x, start = fluid_state(solver)
         z = x[:, -1]
         p = f.pressure[f.fluid]
-        error = metrics.hydrostatic_pressure_error(p, z, DEPTH, tank.RHO0, tank.GRAVITY)
+        error = metrics.hydrostatic_pressure_error(p, z, DEPTH, rho0, g)
         z_layer, p_layer = layer_means(z, p, dp)
-        exact = tank.RHO0 * tank.GRAVITY * (DEPTH - z_layer)
+        exact = rho0 * g * (DEPTH - z_layer)
         profile = curve(
             "pressure_profile", "Fluid pressure against height at the end", "z [m]", "p [Pa]",
             curve_series("SPH (layer means)", z_layer, p_layer, "points"),
@@ -180,7 +185,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, t_end=T_END, alph
                 "penetrating": metrics.penetration_count(x, np.zeros(dim), fluid_hi),
                 "removed": solver.removed,
                 "penetration_worst": solver.penetration_worst,
-                "scatter": metrics.pressure_scatter(p, z, DEPTH, dp, tank.RHO0, tank.GRAVITY),
+                "scatter": metrics.pressure_scatter(p, z, DEPTH, dp, rho0, g),
                 "curves": [profile],
             },
         )
@@ -190,7 +195,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, t_end=T_END, alph
     return Prepared(NAME, scene, scheme, t_end, output_every, sample, summarise, settings)
 
 
-def run(dp=None, device="cpu", walls="adami", dim=None, *, t_end=T_END, alpha=ALPHA, c0_factor=tank.C0_FACTOR, physics=None):
+def run(dp=None, device="cpu", walls="adami", dim=None, *, t_end=T_END, alpha=ALPHA, c0_factor=None, physics=None):
     """Run the hydrostatic tank and compare its pressure with rho0 g (H - z).
 
     Parameters
@@ -243,7 +248,7 @@ def checks(result, settings):
     list of pelton_app.verify.acceptance.Check
     """
     speed = finite_number(result.get("max_speed_m_s"))
-    bound = REST_SPEED * math.sqrt(tank.GRAVITY * DEPTH)
+    bound = REST_SPEED * math.sqrt(tank.gravity(int(result.get("dim", DIMS[0]))) * DEPTH)
     return [
         Check("at rest", speed, f"<= {bound:.3g} m/s", speed is not None and speed <= bound, "largest fluid speed at the end [m/s]"),
         count_zero("mass", result.get("removed"), "particles removed from the closed tank [-]"),

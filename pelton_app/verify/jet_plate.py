@@ -53,9 +53,9 @@ The reference profiles are the free-streamline solution of the plane jet (2D) an
 momentum-balanced Gaussian of Beltaos & Rajaratnam's form (3D),
 :func:`analysis.impingement.wall_pressure_profile`.
 
-Scheme: Wendland kernel, h = 1.7 dp, c0 = :data:`C0_FACTOR` U0, artificial viscosity
-:data:`ALPHA`, delta-SPH of Fourtakas et al. (2019) with delta = 0.1, CFL 0.2
-(:func:`pelton_app.verify.tank.physics`), Adami or DBC walls.
+Scheme: :class:`sph.Physics`' defaults (:func:`pelton_app.verify.tank.physics`) with
+c0 = ``c0_factor`` U0 (the default 10; the thesis found c0/U0 between 5 and 10 best), artificial
+viscosity :data:`ALPHA`, Adami or DBC walls, and no gravity (:data:`PHYSICS`).
 
 References
 ----------
@@ -107,8 +107,9 @@ PENETRATION_TIME = 2.0
 ALPHA = 0.1
 """Artificial viscosity coefficient [-] (as in the DualSPHysics 5.4 runs of peer-figures.md); it
 also damps the acoustic ringing that the impact leaves in the weakly compressible jet."""
-C0_FACTOR = 10.0
-"""Speed of sound over U0 [-] (the thesis found c0/U0 between 5 and 10 best)."""
+PHYSICS = {"gravity": (0.0, 0.0, 0.0)}
+"""The case's deviations from :class:`sph.Physics`' defaults: no gravity (the thesis's set-up;
+Bernoulli's p_s = rho U0^2 / 2 and the momentum flux rho Q U0 assume none)."""
 PROFILE_BINS = 12
 """Bins of the wall pressure profile over 0 <= r/d < 1.2 (0 <= r/d < 1 in 3D) [-]."""
 EXTENTS = ((DIAMETER, "jet diameter"),)
@@ -256,7 +257,7 @@ def plate_particles(dim, dp, width, layers):
     return positions, normals
 
 
-def jet_scene(dim, dp, duration, speed=SPEED):
+def jet_scene(dim, dp, duration, speed, h_over_dp):
     """The scene of the case: the pre-filled jet column, its inlet and the plate.
 
     Parameters
@@ -267,8 +268,11 @@ def jet_scene(dim, dp, duration, speed=SPEED):
         Particle spacing [m].
     duration : float
         Time the inlet runs [s].
-    speed : float, optional
+    speed : float
         Jet speed U0 [m/s].
+    h_over_dp : float
+        Smoothing length over spacing of the run's physics [-]: the plate's layers cover the
+        kernel support, and the inlet's buffer fits in the domain.
 
     Returns
     -------
@@ -287,7 +291,7 @@ def jet_scene(dim, dp, duration, speed=SPEED):
     from sph.inlets import inlet_buffer
 
     d, L, U = DIAMETER, GAP, speed
-    layers = tank.wall_layers()
+    layers = tank.wall_layers(h_over_dp)
     up = np.zeros(dim)
     up[-1] = 1.0
     inlet_height = L + COLUMN[dim]
@@ -303,7 +307,7 @@ def jet_scene(dim, dp, duration, speed=SPEED):
     beyond = np.any(np.abs(wide[:, :-1]) > 0.5 * PLATE_WIDTH[dim], axis=1)
     half = 0.5 * PLATE_WIDTH[dim] + (2 * layers + 2) * dp
     # the inlet's buffer: ceil(2h / dp) + 1 layers above its plane (sph.Solver), and a margin
-    buffer_top = inlet_height + (math.ceil(2.0 * tank.H_OVER_DP) + 4) * dp
+    buffer_top = inlet_height + tank.buffer_layers(h_over_dp) * dp
     lo = np.concatenate([np.full(dim - 1, -half), [-(layers + 2) * dp]])
     hi = np.concatenate([np.full(dim - 1, half), [buffer_top]])
     scene = Scene(dim=dim, dp=dp, domain_lo=tuple(lo), domain_hi=tuple(hi))
@@ -334,7 +338,7 @@ holds the array ``surface_p_Ps``: the pressure of every surface-layer plate part
 U0^2, for the window-mean wall pressure profile."""
 
 
-def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_factor=C0_FACTOR, t_end=T_END, physics=None, jet_speed=SPEED, output_every=OUTPUT_DT):
+def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_factor=None, t_end=T_END, physics=None, jet_speed=SPEED, output_every=OUTPUT_DT):
     """Check the inputs and build the jet on the plate (:mod:`pelton_app.verify.case` protocol).
 
     Parameters
@@ -351,7 +355,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
     alpha : float, optional
         Artificial viscosity coefficient [-].
     c0_factor : float, optional
-        Speed of sound over U0 [-].
+        Speed of sound over U0 [-]; :class:`sph.Physics`' ``c0_factor`` if None.
     t_end : float, optional
         Simulated time in units of L/U0 [-]; it must pass the start of :data:`WINDOW` (a run
         that ends before the end of the window takes the part of it that it reaches).
@@ -390,13 +394,13 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
     if t_end < WINDOW[0] + output_every:
         raise VerifyInputError(f"t_end = {t_end} L/U0 ends before the window tU/L = {WINDOW[0]:g}-{WINDOW[1]:g} starts")
 
-    d, L, rho0 = DIAMETER, GAP, tank.RHO0
+    scheme = tank.physics(walls, U, c0_factor, alpha, PHYSICS, overrides)
+    d, L, rho0 = DIAMETER, GAP, scheme.rho0
     time_unit = L / U
-    scene, inlet, plate = jet_scene(dim, dp, t_end * time_unit, U)
-    c0 = c0_factor * U
-    scheme = tank.physics(walls, c0, alpha, overrides).replace(gravity=(0.0, 0.0, 0.0))
+    scene, inlet, plate = jet_scene(dim, dp, t_end * time_unit, U, scheme.h_over_dp)
+    c0 = scheme.speed_of_sound
 
-    h = tank.H_OVER_DP * dp
+    h = scheme.h_over_dp * dp
     probe_point = np.zeros(dim)
     probe_point[-1] = PROBE_HEIGHT * dp
     radius = np.linalg.norm(plate[:, :-1], axis=1)
@@ -504,7 +508,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
     return Prepared(NAME, scene, scheme, t_end * time_unit, output_every * time_unit, sample, summarise, settings)
 
 
-def run(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_factor=C0_FACTOR, t_end=T_END, physics=None, jet_speed=SPEED):
+def run(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_factor=None, t_end=T_END, physics=None, jet_speed=SPEED):
     """Run the jet on the plate and compare its stagnation pressure with Bernoulli.
 
     Parameters
@@ -612,16 +616,17 @@ def checks(result, settings):
     dim, dp = int(result["dim"]), float(result["dp"])
     speed = float(settings.get("jet_speed", SPEED))
     duration = float(settings.get("t_end", T_END)) * GAP / speed
-    scene, inlet, _ = jet_scene(dim, dp, duration, speed)
-    site_mass = tank.RHO0 * float(scene.fluid_volumes[0])
+    scene, inlet, _ = jet_scene(dim, dp, duration, speed, float(tank.run_physics_setting(settings, "h_over_dp")))
+    rho0 = float(tank.run_physics_setting(settings, "rho0"))
+    site_mass = rho0 * float(scene.fluid_volumes[0])
     created = (int(result["fluid_particles"]) + int(result["removed"]) - scene.n_fluid) * site_mass
-    inflow = tank.RHO0 * volume_flow(inlet.profile, inlet.diameter, dim) * duration
-    layer = tank.RHO0 * volume_flow(inlet.profile, inlet.diameter, dim) * dp / max(inlet.profile.v)
+    inflow = rho0 * volume_flow(inlet.profile, inlet.diameter, dim) * duration
+    layer = rho0 * volume_flow(inlet.profile, inlet.diameter, dim) * dp / max(inlet.profile.v)
     imbalance = float((created - inflow) / inflow)
     out.append(Check("mass", imbalance, f"|.| <= {layer / inflow:.3g} (one layer)", abs(created - inflow) <= layer * (1.0 + 1e-9),
                      "(fluid created by the inlet - rho0 Q t) / (rho0 Q t) [-]"))
 
-    gamma = float(settings.get("physics.gamma", tank.GAMMA))
+    gamma = float(tank.run_physics_setting(settings, "gamma"))
     hammer = tait_water_hammer(float(result["c0_over_U0"]), gamma)
     series = result.get("stagnation", {})
     readings = [v for name in ("p_rhoU2", "p_wall_rhoU2") for v in series.get(name, []) if finite_number(v) is not None]

@@ -52,7 +52,7 @@ SUMMARY = "efficiency against phi of a runner sector (3D) or moving bucket secti
 
 def prepare(dp=None, device="cpu", walls="adami", dim=None, *, preset="double-cup", bucket=None, phi=bucket_rotating.PHI, rpm=None,
             jet_speed=bucket_rotating.JET_SPEED, jet_diameter=bucket_rotating.JET_DIAMETER, pitch_ratio=bucket_rotating.PITCH_RATIO,
-            n_buckets=None, sector=SECTOR, profile="uniform", alpha=bucket_rotating.ALPHA, c0_factor=bucket_rotating.C0_FACTOR,
+            n_buckets=None, sector=SECTOR, profile="uniform", alpha=bucket_rotating.ALPHA, c0_factor=None,
             t_end=None, symmetry_plane=False, physics=None):
     """One operating point of the runner sector (see :func:`pelton_app.verify.bucket_rotating.prepare`)."""
     return bucket_rotating.prepare(dp, device, walls, dim, preset=preset, bucket=bucket, phi=phi, rpm=rpm, jet_speed=jet_speed, jet_diameter=jet_diameter,

@@ -24,20 +24,21 @@ import numpy as np
 
 from pelton_app.verify.result import VerifyInputError
 
-GRAVITY = 9.81
-"""Gravitational acceleration [m/s^2] (the engine's default)."""
-RHO0 = 1000.0
-"""Reference density of water [kg/m^3]."""
-GAMMA = 7.0
-"""Tait exponent [-]."""
-H_OVER_DP = 1.7
-"""Smoothing length over particle spacing [-] (the thesis's DualSPHysics setting)."""
-C0_FACTOR = 10.0
-"""Speed of sound over the expected maximum speed [-] (Monaghan 1994)."""
 WALLS = ("adami", "dbc")
 """Wall conditions: Adami et al. (2012) and the thesis's dynamic boundary particles."""
+DEVICE_NAME = re.compile(r"cpu|cuda(:\d+)?")
+"""The Warp device names a run accepts: ``cpu``, ``cuda`` or ``cuda:N``."""
 MIN_CELLS = 4
 """Fewest particles across the smallest water dimension that a case accepts [-]."""
+
+
+def is_device_name(device):
+    """Whether ``device`` is a Warp device name of :data:`DEVICE_NAME` (whether this machine has it aside).
+
+    >>> is_device_name("cuda:1"), is_device_name("gpu")
+    (True, False)
+    """
+    return isinstance(device, str) and DEVICE_NAME.fullmatch(device) is not None
 
 
 def check_device(device):
@@ -58,7 +59,7 @@ def check_device(device):
     VerifyInputError
         For an unknown name or a CUDA device this machine does not have.
     """
-    if not isinstance(device, str) or not re.fullmatch(r"cpu|cuda(:\d+)?", device):
+    if not is_device_name(device):
         raise VerifyInputError(f"unknown device {device!r}: use cpu, cuda or cuda:N")
     import warp as wp
 
@@ -95,8 +96,50 @@ def check_walls(walls):
     return walls
 
 
+def physics_default(name):
+    """The default of the :class:`sph.Physics` setting ``name``: the one source of the scheme's defaults.
+
+    >>> physics_default("h_over_dp"), physics_default("c0_factor")
+    (1.7, 10.0)
+    """
+    from sph import Physics
+
+    field = {f.name: f for f in dataclasses.fields(Physics)}[name]
+    return field.default if field.default is not dataclasses.MISSING else field.default_factory()
+
+
+def run_physics_setting(settings, name):
+    """The :class:`sph.Physics` setting ``name`` of a run from its stored settings: the user's
+    override (``physics.NAME`` of a study's run, or ``physics = {NAME: ...}`` of a case's
+    settings) or else :func:`physics_default`.
+
+    >>> run_physics_setting({"physics.gamma": 3.0}, "gamma"), run_physics_setting({"physics": {}}, "gamma")
+    (3.0, 7.0)
+    """
+    if f"physics.{name}" in settings:
+        return settings[f"physics.{name}"]
+    nested = settings.get("physics") or {}
+    return nested[name] if name in nested else physics_default(name)
+
+
+def gravity(dim):
+    """Magnitude of the engine's gravity (:class:`sph.Physics` ``gravity = None``), along -y in 2D
+    and -z in 3D [m/s^2].
+
+    >>> gravity(2) == gravity(3) == 9.81
+    True
+    """
+    from sph import Physics
+    from sph.scheme import Scheme
+
+    return -Scheme.from_physics(Physics(u_max=1.0), dim, 1.0, False, False).gravity[dim - 1]
+
+
 def check_c0_factor(c0_factor):
-    """Validate the speed of sound over the expected maximum speed [-] and return it as a float."""
+    """Validate the speed of sound over the expected maximum speed [-] and return it as a float;
+    None takes :class:`sph.Physics`' ``c0_factor`` (Monaghan 1994)."""
+    if c0_factor is None:
+        return float(physics_default("c0_factor"))
     if isinstance(c0_factor, bool) or not isinstance(c0_factor, (int, float)) or not (math.isfinite(c0_factor) and c0_factor > 0.0):
         raise VerifyInputError(f"c0_factor must be a positive number (got {c0_factor!r})")
     return float(c0_factor)
@@ -149,12 +192,24 @@ def check_dp(dp, extent, what):
     return cells
 
 
-def wall_layers(h_over_dp=H_OVER_DP):
-    """Boundary layers that cover the kernel support 2h: ``ceil(2 h / dp)`` [-]."""
+def wall_layers(h_over_dp):
+    """Boundary layers that cover the kernel support 2h: ``ceil(2 h / dp)`` [-].
+
+    Parameters
+    ----------
+    h_over_dp : float
+        Smoothing length over particle spacing of the run's physics [-].
+    """
     return math.ceil(2.0 * h_over_dp - 1e-9)
 
 
-def hydrostatic_density(z, depth, c0, rho0=RHO0, g=GRAVITY, gamma=GAMMA):
+def buffer_layers(h_over_dp):
+    """Particle layers an inlet's buffer needs above its plane: the kernel support 2h and four
+    layers of clearance [-]."""
+    return math.ceil(2.0 * h_over_dp) + 4
+
+
+def hydrostatic_density(z, depth, c0, rho0, g, gamma):
     """Tait density of water at rest at height ``z`` [m] under a free surface at ``depth`` [m].
 
     Parameters
@@ -165,7 +220,7 @@ def hydrostatic_density(z, depth, c0, rho0=RHO0, g=GRAVITY, gamma=GAMMA):
         Height of the free surface [m].
     c0 : float
         Speed of sound [m/s].
-    rho0, g, gamma : float, optional
+    rho0, g, gamma : float
         Reference density [kg/m^3], gravity [m/s^2], Tait exponent [-].
 
     Returns
@@ -175,14 +230,14 @@ def hydrostatic_density(z, depth, c0, rho0=RHO0, g=GRAVITY, gamma=GAMMA):
 
     Examples
     --------
-    >>> float(hydrostatic_density(0.0, 0.0, 10.0))
+    >>> float(hydrostatic_density(0.0, 0.0, 10.0, 1000.0, 9.81, 7.0))
     1000.0
     """
     stiffness = c0**2 * rho0 / gamma
     return rho0 * (1.0 + rho0 * g * (depth - np.asarray(z, dtype=float)) / stiffness) ** (1.0 / gamma)
 
 
-def tank_scene(dim, dp, region_hi, fluid_lo, fluid_hi, u_max, headroom, c0_factor=C0_FACTOR):
+def tank_scene(dim, dp, region_hi, fluid_lo, fluid_hi, headroom, physics):
     """A scene with water in the box ``[fluid_lo, fluid_hi]`` at rest in an open tank.
 
     Parameters
@@ -196,25 +251,21 @@ def tank_scene(dim, dp, region_hi, fluid_lo, fluid_hi, u_max, headroom, c0_facto
         whole number of dp.
     fluid_lo, fluid_hi : sequence of float
         Corners of the water box [m], inside the region, whole numbers of dp from the origin.
-    u_max : float
-        Expected maximum flow speed [m/s]; c0 = ``c0_factor`` u_max.
     headroom : float
         Height of the domain above the tank walls [m]; particles leaving the domain are removed.
-    c0_factor : float, optional
-        Speed of sound over ``u_max`` [-] (:data:`C0_FACTOR` by default).
+    physics : sph.Physics
+        The run's scheme: its h sets the wall's layers, its rho0, c0 and gamma (and the engine's
+        gravity) the water's hydrostatic density.
 
     Returns
     -------
-    scene : sph.Scene
+    sph.Scene
         Water (hydrostatic density, surface at ``fluid_hi[-1]``) and the body ``"tank"``.
-    c0 : float
-        Speed of sound [m/s].
     """
     from geometry.particles import boundary_particles_box, fill_box
     from sph import Scene
 
-    layers = wall_layers()
-    c0 = c0_factor * u_max
+    layers = wall_layers(physics.h_over_dp)
     walls = boundary_particles_box(np.zeros(dim), region_hi, dp, layers, open_top=True)
     water = fill_box(fluid_lo, fluid_hi, dp)
     margin = (layers + 2) * dp
@@ -222,14 +273,16 @@ def tank_scene(dim, dp, region_hi, fluid_lo, fluid_hi, u_max, headroom, c0_facto
     domain_hi = np.asarray(region_hi, dtype=float) + margin
     domain_hi[-1] = region_hi[-1] + headroom
     scene = Scene(dim=dim, dp=dp, domain_lo=tuple(domain_lo), domain_hi=tuple(domain_hi))
-    rho = hydrostatic_density(water.positions[:, -1], fluid_hi[-1], c0)
+    rho = hydrostatic_density(water.positions[:, -1], fluid_hi[-1], physics.speed_of_sound, physics.rho0, gravity(dim), physics.gamma)
     scene.add_fluid(water.positions, volumes=water.volumes, densities=rho)
     scene.add_body("tank", walls.positions, walls.normals, walls.volumes, track_force=False)
-    return scene, c0
+    return scene
 
 
 PHYSICS_OWN_KEYS = {"walls": "walls", "viscosity": "alpha", "c0": "c0_factor", "u_max": "c0_factor", "c0_factor": "c0_factor"}
 """Physics fields a case sets from its own options, with the option to use instead."""
+PHYSICS_FIXED_KEYS = {"gravity": "the case's set-up and reference fix gravity (none on the jets and buckets, the engine's on the tanks)"}
+"""Physics fields no case lets a user change, with the reason: every case's reference assumes them."""
 
 
 def physics_overrides(overrides):
@@ -240,8 +293,9 @@ def physics_overrides(overrides):
     overrides : dict or None
         Physics field name -> value. ``density_diffusion`` takes ``false``/``0`` (off, the
         thesis's scheme), ``true`` (delta = 0.1, Fourtakas form), a number (delta, Fourtakas
-        form) or a table ``{delta, form}``; ``gravity`` and ``density_bounds`` take lists. The
-        fields a case sets from its own options (:data:`PHYSICS_OWN_KEYS`) are refused.
+        form) or a table ``{delta, form}``; ``density_bounds`` takes a list. The fields a case
+        sets from its own options (:data:`PHYSICS_OWN_KEYS`) and those its set-up fixes
+        (:data:`PHYSICS_FIXED_KEYS`) are refused.
 
     Returns
     -------
@@ -269,11 +323,13 @@ def physics_overrides(overrides):
     for key, value in overrides.items():
         if key in PHYSICS_OWN_KEYS:
             raise VerifyInputError(f"physics.{key} is set by the case: use {PHYSICS_OWN_KEYS[key]} instead")
+        if key in PHYSICS_FIXED_KEYS:
+            raise VerifyInputError(f"physics.{key} cannot be overridden: {PHYSICS_FIXED_KEYS[key]}")
         if key not in fields:
-            raise VerifyInputError(f"unknown physics setting physics.{key}: known ones are {', '.join(sorted(fields - set(PHYSICS_OWN_KEYS)))}")
+            raise VerifyInputError(f"unknown physics setting physics.{key}: known ones are {', '.join(sorted(fields - set(PHYSICS_OWN_KEYS) - set(PHYSICS_FIXED_KEYS)))}")
         if key == "density_diffusion":
             value = _density_diffusion(value, DensityDiffusion)
-        elif key in ("gravity", "density_bounds") and isinstance(value, list):
+        elif key == "density_bounds" and isinstance(value, list):
             value = tuple(value)
         converted[key] = value
     return converted
@@ -299,33 +355,70 @@ def _density_diffusion(value, kind):
     raise VerifyInputError(f"physics.density_diffusion must be false, true, a delta or a table {{delta, form}} (got {value!r})")
 
 
-def physics(walls, c0, alpha, overrides=None):
-    """The scheme of the verification runs.
+def physics(walls, u_max, c0_factor, alpha, case=None, overrides=None):
+    """The effective scheme of a run: :class:`sph.Physics`' defaults, the case's options, the
+    case's deviations, the user's overrides, in that order.
 
-    Wendland kernel, h = :data:`H_OVER_DP` dp, Tait equation of state with the given c0,
-    Monaghan artificial viscosity ``alpha``, delta-SPH density diffusion of Fourtakas et al.
-    (2019) with delta = 0.1, CFL 0.2 and the chosen wall condition; ``overrides`` (the output of
-    :func:`physics_overrides`) then replace any of these settings.
+    The defaults (Wendland kernel, h = 1.7 dp, Tait water, delta-SPH of Fourtakas et al. 2019
+    with delta = 0.1, CFL 0.2) are :class:`sph.Physics`' own; the case's options set the wall
+    condition, the speed of sound c0 = ``c0_factor`` ``u_max`` and the Monaghan artificial
+    viscosity ``alpha``; ``case`` is the case's ``PHYSICS`` mapping (its deviations from the
+    defaults, as data) and ``overrides`` the output of :func:`physics_overrides`.
 
     Raises
     ------
     VerifyInputError
-        If the overridden settings are impossible (the message of :class:`sph.SettingsError`).
-    """
-    from sph import ArtificialViscosity, DensityDiffusion, Physics, SettingsError
+        If the settings are impossible (the message of :class:`sph.SettingsError`).
 
-    base = Physics(
-        kernel="wendland",
-        h_over_dp=H_OVER_DP,
-        rho0=RHO0,
-        c0=c0,
-        gamma=GAMMA,
-        viscosity=ArtificialViscosity(alpha),
-        density_diffusion=DensityDiffusion(0.1, "fourtakas"),
-        walls=walls,
-        cfl=0.2,
-    )
+    Examples
+    --------
+    >>> p = physics("adami", 40.0, 10.0, 0.1, {"gravity": (0.0, 0.0, 0.0)}, {"shepard_every": 50})
+    >>> p.speed_of_sound, p.gravity, p.shepard_every, p.h_over_dp
+    (400.0, (0.0, 0.0, 0.0), 50, 1.7)
+    """
+    from sph import ArtificialViscosity, Physics, SettingsError
+
     try:
-        return base.replace(**(overrides or {}))
+        return Physics(u_max=u_max, c0_factor=c0_factor, viscosity=ArtificialViscosity(alpha), walls=walls).replace(**(case or {})).replace(**(overrides or {}))
     except SettingsError as exc:
         raise VerifyInputError(str(exc)) from None
+
+
+def effective_physics(physics, dim):
+    """A run's :class:`sph.Physics` as plain TOML/JSON data, every setting filled in.
+
+    The speed of sound ``c0`` and ``gravity`` are written as the engine resolves them
+    (``c0_factor`` ``u_max`` where c0 is unset; the engine's gravity of the dimension where
+    gravity is unset); the viscosity and the density diffusion are tables with their ``kind``;
+    tuples become lists, and settings that stay unset (None: no ``dt_fixed``, no density
+    diffusion) are left out.
+
+    Parameters
+    ----------
+    physics : sph.Physics
+        The run's scheme.
+    dim : {2, 3}
+        The run's space dimension.
+
+    Returns
+    -------
+    dict
+
+    Examples
+    --------
+    >>> from sph import Physics
+    >>> data = effective_physics(Physics(u_max=2.0), 2)
+    >>> data["c0"], data["gravity"], data["viscosity"], data["density_diffusion"]["kind"]
+    (20.0, [0.0, -9.81, 0.0], {'kind': 'ArtificialViscosity', 'alpha': 0.01}, 'DensityDiffusion')
+    """
+    from sph.scheme import Scheme
+
+    def plain(value):
+        if dataclasses.is_dataclass(value):
+            return {"kind": type(value).__name__, **{f.name: plain(getattr(value, f.name)) for f in dataclasses.fields(value)}}
+        return list(value) if isinstance(value, tuple) else value
+
+    data = {f.name: plain(getattr(physics, f.name)) for f in dataclasses.fields(physics)}
+    data["c0"] = float(physics.speed_of_sound)
+    data["gravity"] = list(Scheme.from_physics(physics, dim, 1.0, False, False).gravity)
+    return {name: value for name, value in data.items() if value is not None}

@@ -11,7 +11,7 @@ from typer.testing import CliRunner
 
 from pelton_app import cases, verify
 from pelton_app.cli import app
-from pelton_app.verify import dam_break, hydrostatic, jet_plate
+from pelton_app.verify import dam_break, hydrostatic, jet_plate, tank
 
 HYDRO = '[case]\nkind = "hydrostatic"\n'
 JET = '[case]\nkind = "jet-plate"\n'
@@ -121,11 +121,17 @@ def test_shipped_cases_validate_prepare_and_round_trip():
         assert case.case.name == name and case.case.description
         assert tomllib.loads(path.read_text())["case"]["kind"] in verify.CASES
         prepared = cases.prepare(case)
-        full = cases.resolved(case, prepared.settings)
+        full = cases.resolved(case, prepared.settings, prepared.physics, prepared.scene.dim)
         # the resolved case fills in every default and reads back to itself
         assert full.resolution.dp == prepared.settings["dp"] and full.run.device == "cpu"
+        # with the physics the run uses: Physics' defaults, the case's PHYSICS, the overrides
+        effective = full.to_dict()["effective_physics"]
+        assert effective == tank.effective_physics(prepared.physics, prepared.scene.dim)
+        assert effective["c0"] == prepared.physics.speed_of_sound and len(effective["gravity"]) == 3
         assert cases.parse_case(cases.to_toml(full)).to_dict() == full.to_dict()
         assert cases.prepare(full).settings == prepared.settings
+    jet = cases.prepare(cases.load("jet-plate"))
+    assert cases.resolved(cases.load("jet-plate"), jet.settings, jet.physics, 2).to_dict()["effective_physics"]["gravity"] == [0.0, 0.0, 0.0]
     default = cases.load(None)
     assert default.case.name == cases.DEFAULT_CASE and default.kind == "jet-plate" and default.resolution.dim == 2
     with pytest.raises(cases.CaseError, match="no case file 'jet-plat' and no shipped case of that name — did you mean jet-plate"):

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from pelton_app import verify
-from pelton_app.verify import jet_plate
+from pelton_app.verify import jet_plate, tank
 from pelton_app.verify.result import CONTRACT_KEYS, VerifyInputError
 
 
@@ -66,7 +66,7 @@ def test_time_series_and_profile(coarse_2d):
 
 
 def test_scene_of_the_thesis_3d_setup():
-    scene, inlet, plate = jet_plate.jet_scene(3, jet_plate.DIAMETER / 10, 1e-3)
+    scene, inlet, plate = jet_plate.jet_scene(3, jet_plate.DIAMETER / 10, 1e-3, jet_plate.SPEED, tank.physics_default("h_over_dp"))
     z = scene.fluid_positions[:, 2]
     # the front at the gap L, the column 2d long up to the inlet plane (thesis: z = 0.05-0.45 m
     # over a plate top at 0.01 m)

@@ -125,15 +125,17 @@ def test_physics_overrides_reach_the_scheme():
     from pelton_app.verify.result import VerifyInputError
 
     overrides = tank.physics_overrides({"density_diffusion": False, "shepard_every": 50, "dbc_steps": 100, "dt_min": 5e-9, "density_bounds": [0.5, 2.0]})
-    scheme = tank.physics("dbc", 200.0, 8e-3, overrides)
+    scheme = tank.physics("dbc", 20.0, 10.0, 8e-3, None, overrides)
     assert (scheme.density_diffusion, scheme.shepard_every, scheme.dbc_steps, scheme.dt_min, scheme.density_bounds) == (None, 50, 100, 5e-9, (0.5, 2.0))
-    assert (scheme.walls, scheme.c0, scheme.viscosity.alpha) == ("dbc", 200.0, 8e-3)
-    assert tank.physics("adami", 200.0, 0.1, tank.physics_overrides({"density_diffusion": {"delta": 0.05, "form": "molteni"}})).density_diffusion.form == "molteni"
-    assert tank.physics("adami", 200.0, 0.1, tank.physics_overrides({"density_diffusion": 0.2})).density_diffusion.delta == 0.2
+    assert (scheme.walls, scheme.speed_of_sound, scheme.viscosity.alpha) == ("dbc", 200.0, 8e-3)
+    assert tank.physics("adami", 20.0, 10.0, 0.1, None, tank.physics_overrides({"density_diffusion": {"delta": 0.05, "form": "molteni"}})).density_diffusion.form == "molteni"
+    assert tank.physics("adami", 20.0, 10.0, 0.1, None, tank.physics_overrides({"density_diffusion": 0.2})).density_diffusion.delta == 0.2
     with pytest.raises(VerifyInputError, match="physics.c0_factor is set by the case: use c0_factor"):
         tank.physics_overrides({"c0_factor": 5})
     with pytest.raises(VerifyInputError, match="dbc_steps must be >= 1"):
-        tank.physics("dbc", 200.0, 0.1, tank.physics_overrides({"dbc_steps": 0}))
+        tank.physics("dbc", 20.0, 10.0, 0.1, None, tank.physics_overrides({"dbc_steps": 0}))
+    with pytest.raises(VerifyInputError, match="physics.gravity cannot be overridden"):
+        tank.physics_overrides({"gravity": [0.0, 0.0, -1.0]})
     with pytest.raises(VerifyInputError, match="c0_factor must be a positive number"):
         tank.check_c0_factor(0.0)
 

@@ -228,6 +228,27 @@ def test_tank_helpers():
     assert tank.check_dim(None, (2, 3)) == 2
     # hydrostatic density: p = B ((rho/rho0)^7 - 1) recovers rho0 g (H - z)
     c0, depth = 28.0, 0.4
-    rho = tank.hydrostatic_density(np.array([0.0, 0.2]), depth, c0)
+    rho = tank.hydrostatic_density(np.array([0.0, 0.2]), depth, c0, 1000.0, 9.81, 7.0)
     b = c0**2 * 1000.0 / 7.0
     np.testing.assert_allclose(b * ((rho / 1000.0) ** 7 - 1.0), 1000.0 * 9.81 * np.array([0.4, 0.2]), rtol=1e-12)
+
+
+def test_geometry_and_probes_follow_the_runs_smoothing_length():
+    """A ``physics.h_over_dp`` override thickens the walls (ceil(2h/dp) layers) and raises the
+    inlet buffer with the kernel, as the scheme does."""
+    from pelton_app.verify import hydrostatic, jet_plate
+
+    base, wide = hydrostatic.prepare(0.05), hydrostatic.prepare(0.05, physics={"h_over_dp": 2.1})
+    assert (base.physics.h_over_dp, wide.physics.h_over_dp) == (1.7, 2.1)
+    for prepared, layers in ((base, 4), (wide, 5)):
+        floor = prepared.scene.bodies[0].positions[:, 1].min()
+        assert floor == pytest.approx(-(layers - 0.5) * 0.05)
+    jet, jet_wide = jet_plate.prepare(0.02, t_end=21.0), jet_plate.prepare(0.02, t_end=21.0, physics={"h_over_dp": 2.1})
+    assert jet_wide.scene.n_boundary > jet.scene.n_boundary
+    assert jet_wide.scene.domain_hi[1] - jet.scene.domain_hi[1] == pytest.approx(0.02)  # one more layer above the inlet
+
+
+@pytest.mark.parametrize("case", ["hydrostatic", "jet-plate", "bucket-static", "bucket-rotating"])
+def test_a_gravity_override_is_refused_in_one_line(case):
+    with pytest.raises(VerifyInputError, match=r"^physics.gravity cannot be overridden"):
+        verify.CASES[case].prepare(dim=2, physics={"gravity": [0.0, -1.0, 0.0]})
