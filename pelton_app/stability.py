@@ -328,10 +328,7 @@ def plot_classes(sweep, rows, path):
     path : path-like
         PNG file to write.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from reports.charts import stability_chart
 
     group = sweep.group
     factors = [n for n in sweep.swept if n != group] or list(sweep.swept)
@@ -343,38 +340,18 @@ def plot_classes(sweep, rows, path):
         (panels[changed[0]] if changed else shared).append(r)
     names = [n for n in factors if panels[n]] or factors[:1]
     groups = sorted({value(r, group) for r in rows}) if group else []
-    markers = dict(zip(groups, "osD^v<>"))
-    fig, axes = plt.subplots(1, len(names), figsize=(2.4 * len(names) + 1.2, 3.8), layout="constrained", squeeze=False, sharey=True)
-    finite = [r["error"] for r in rows if finite_number(r.get("error")) is not None and r["error"] > 0]
-    limit = tolerance(sweep.case).error
-    limit = None if callable(limit) else limit  # a tolerance that depends on the operating point is not drawn
-    top = max(finite + ([limit] if limit is not None else []) + [1e-3]) * 2.5
-    for ax, name in zip(axes[0], names):
+    drawn = []
+    for name in names:
         points = panels[name] + shared
         labels = sorted({value(r, name) for r in points}, key=_sort_key)
-        for r in points:
-            x = labels.index(value(r, name)) + (0.16 * (groups.index(value(r, group)) - 0.5 * (len(groups) - 1)) if group else 0.0)
-            error = finite_number(r.get("error"))
-            y = error if error is not None and error > 0 else top
-            ax.semilogy(x, y, markers.get(value(r, group), "o") if group else "o", color=COLOURS[r["class"]], markersize=7, ls="")
-            if r["class"] == STOPPED:
-                lift = -10 - 9 * (groups.index(value(r, group)) if group else 0)
-                ax.annotate(r.get("stop_code", ""), (x, y), textcoords="offset points", xytext=(0, lift), ha="center", fontsize="x-small")
-        if limit is not None:
-            ax.axhline(limit, color="k", lw=0.8, ls="--")
-        ax.axhline(top, color="0.6", lw=6, alpha=0.25)
-        ax.set_xticks(range(len(labels)), labels, rotation=30, fontsize="small")
-        ax.set_xlim(-0.6, len(labels) - 0.4)
-        ax.set_title(name, fontsize="small")
-        ax.grid(True, which="both", alpha=0.3)
-    axes[0][0].set_ylabel("error [-]; top band: stopped or no answer")
-    handles = [plt.Line2D([], [], marker="o", ls="", color=COLOURS[c], label=f"{c} ({n})") for c, n in counts(rows).items() if n]
-    handles += [plt.Line2D([], [], marker=markers[g], ls="", color="k", label=f"{group} = {g}") for g in groups]
-    fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize="small")
-    fig.suptitle(f"{sweep.name}: {sweep.case}, {len(rows)} runs, one setting at a time about the base"
-                 + (" (dashed: tolerance)" if limit is not None else " (tolerance by operating point)"), fontsize="medium")
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+        drawn.append({"title": name, "labels": labels, "points": [
+            {"at": labels.index(value(r, name)), "group": groups.index(value(r, group)) if group else None, "error": finite_number(r.get("error")),
+             "class": r["class"], "stop": r.get("stop_code", "") if r["class"] == STOPPED else None} for r in points]})
+    limit = tolerance(sweep.case).error
+    limit = None if callable(limit) else limit  # a tolerance that depends on the operating point is not drawn
+    title = (f"{sweep.name}: {sweep.case}, {len(rows)} runs, one setting at a time about the base"
+             + (" (dashed: tolerance)" if limit is not None else " (tolerance by operating point)"))
+    stability_chart(drawn, groups, group, COLOURS, counts(rows), limit, title, path, stopped=STOPPED)
 
 
 def _default(case, name):
@@ -383,9 +360,13 @@ def _default(case, name):
 
     from pelton_app.verify import CASES
 
+    from pelton_app.verify import tank
+
     parameter = inspect.signature(CASES[case].run).parameters.get(name.split(".")[0])
     if "." in name or parameter is None or parameter.default is inspect.Parameter.empty:
         return "default"
+    if parameter.default is None and tank.PHYSICS_OWN_KEYS.get(name) == name:  # an option that defaults to Physics' own setting
+        return tank.physics_default(name)
     return parameter.default
 
 

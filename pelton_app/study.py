@@ -632,27 +632,18 @@ def plot_error_vs_wall(sweep, rows, path):
     path : path-like
         PNG file to write.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from reports.charts import error_against_run_time
 
     group = sweep.group or (sweep.swept[0] if sweep.swept else None)
     ok = [r for r in rows if r["status"] == "ok" and _positive(r["error"]) and _positive(r["wall_s"])]
-    fig, ax = plt.subplots(figsize=(6.4, 4.4), layout="constrained")
     labels = sorted({str(r.get(group)) for r in ok}) if group else [None]
+    series = []
     for label in labels:
         points = [r for r in ok if group is None or str(r.get(group)) == label]
-        ax.loglog([r["wall_s"] for r in points], [r["error"] for r in points], "o", label=f"{group} = {label}" if group else None)
-    if group and ok:
-        ax.legend(fontsize="small")
+        series.append({"label": f"{group} = {label}" if group else None, "run_time_s": [r["wall_s"] for r in points], "error": [r["error"] for r in points]})
     failed = sum(r["status"] != "ok" for r in rows)
-    ax.set_title(f"{sweep.name}: {sweep.case}, {len(ok)} runs" + (f" ({failed} failed, not shown)" if failed else ""), fontsize="medium")
-    ax.set_xlabel("run time (solver wall clock) [s]")
-    ax.set_ylabel("error [-]")
-    ax.grid(True, which="both", alpha=0.3)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    title = f"{sweep.name}: {sweep.case}, {len(ok)} runs" + (f" ({failed} failed, not shown)" if failed else "")
+    error_against_run_time(series, title, path, legend=bool(group and ok))
 
 
 def _positive(value):

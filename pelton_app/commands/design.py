@@ -82,7 +82,7 @@ def _design_inputs(head, flow, jets, frequency, cv, beta, temperature):
 
 def _write_curve(result, path):
     """Write the efficiency/torque/power curve against phi as CSV and PNG; return both paths."""
-    from matplotlib.figure import Figure
+    from reports.charts import performance_chart
 
     curve = pelton_design.performance_curve(result)
     csv_path, png_path = path.with_suffix(".csv"), path.with_suffix(".png")
@@ -90,20 +90,8 @@ def _write_curve(result, path):
     columns = ("phi", "speed_rpm", "efficiency_hydraulic", "torque_nm", "power_w")
     np.savetxt(csv_path, np.column_stack([curve[c] for c in columns]), delimiter=",",
                header=",".join(columns), comments="", fmt="%.8g")
-
-    fig = Figure(figsize=(7.0, 4.5), layout="constrained")
-    ax = fig.add_subplot()
-    ax.plot(curve["phi"], curve["efficiency_hydraulic"], color="C0", label="hydraulic efficiency")
-    ax.axvline(result.phi, color="0.5", linestyle=":", label=f"design, phi = {result.phi:.3f}")
-    ax.set(xlabel="peripheral velocity factor phi = u / sqrt(2gH) [-]", ylabel="hydraulic efficiency [-]",
-           ylim=(0.0, 1.0), title=f"Pelton runner, H = {result.head_m:g} m, Q = {result.flow_m3_s:g} m3/s, "
-           f"D = {result.pitch_diameter_m:.3f} m")
-    torque_ax = ax.twinx()
-    torque_ax.plot(curve["phi"], curve["torque_nm"] / 1e3, color="C1", label="runner torque")
-    torque_ax.set(ylabel="runner torque [kN m]", ylim=(0.0, None))
-    handles = ax.get_legend_handles_labels()[0] + torque_ax.get_legend_handles_labels()[0]
-    ax.legend(handles=handles, loc="upper right")
-    fig.savefig(png_path, dpi=120)
+    performance_chart(curve["phi"], curve["efficiency_hydraulic"], curve["torque_nm"], result.phi,
+                      f"Pelton runner, H = {result.head_m:g} m, Q = {result.flow_m3_s:g} m3/s, D = {result.pitch_diameter_m:.3f} m", png_path)
     return [csv_path, png_path]
 
 

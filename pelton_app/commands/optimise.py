@@ -228,56 +228,29 @@ def _write_history(outcome, path):
             writer.writerow([e.number, e.key, e.status, e.value, best, *(e.params[n] for n in names), e.cached, e.record.get("elapsed_s"), e.record.get("cause", "")])
 
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def plot_convergence(spec, outcome, path):
     """The objective of each evaluation and the best so far against the evaluation number."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6.4, 4.2), layout="constrained")
+    from reports.charts import search_convergence
+
     ok = [e for e in outcome.evaluations if e.status == "ok"]
-    ax.plot([e.number for e in ok], [e.value for e in ok], "o", ms=4, label="evaluation")
-    trace = outcome.best_so_far()
-    steps = [(n, b) for n, b in enumerate(trace) if b is not None]
-    if steps:
-        ax.step([n for n, _ in steps], [b for _, b in steps], where="post", color="C1", label="best so far")
-    bad = [e for e in outcome.evaluations if e.status != "ok"]
-    if bad:
-        floor = min([e.value for e in ok], default=0.0)
-        ax.plot([e.number for e in bad], [floor] * len(bad), "x", color="C3", label=f"invalid or failed ({len(bad)})")
-    if outcome.evaluations and outcome.evaluations[0].status == "ok":
-        ax.plot([0], [outcome.evaluations[0].value], "s", mfc="none", color="k", ms=8, label="start (preset)")
-    ax.set_xlabel("evaluation [-]")
-    ax.set_ylabel(spec.optimise.objective)
-    ax.set_title(f"{spec.optimise.name}: {len(outcome.evaluations)} evaluations, seed {spec.optimise.seed}", fontsize="medium")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize="small")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    steps = [(n, b) for n, b in enumerate(outcome.best_so_far()) if b is not None]
+    bad = [e.number for e in outcome.evaluations if e.status != "ok"]
+    first = outcome.evaluations[0] if outcome.evaluations else None
+    search_convergence([(e.number, e.value) for e in ok], steps, bad, min([e.value for e in ok], default=0.0),
+                       first.value if first is not None and first.status == "ok" else None, spec.optimise.objective,
+                       f"{spec.optimise.name}: {len(outcome.evaluations)} evaluations, seed {spec.optimise.seed}", path)
 
 
 def plot_profiles(start_bucket, best_bucket, start, best, objective, path):
     """The start and the best bucket profiles overlaid (jet plane, bucket frame) [mm]."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6.4, 4.2), layout="constrained")
+    from reports.charts import bucket_profiles
+
+    profiles = []
     for bucket, e, style in ((start_bucket, start, "k--"), (best_bucket, best, "C0-")):
-        p = bucket.profile() * 1e3
         value = f"{e.value:.4g}" if e.value is not None else e.status
         label = ("start" if e is start else "best") + f": {objective} {value}; " + ", ".join(f"{k} {v:.4g}" for k, v in e.params.items())
-        ax.plot(p[:, 0], p[:, 1], style, label=label)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x across the width [mm]")
-    ax.set_ylabel("y against the jet [mm]")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize="x-small", loc="upper center")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+        profiles.append({"xy_mm": bucket.profile() * 1e3, "style": style, "label": label})
+    bucket_profiles(profiles, path)
 
 
 def plot_curve(curve, best, best_bucket, design_phi, path):
@@ -289,22 +262,18 @@ def plot_curve(curve, best, best_bucket, design_phi, path):
     import numpy as np
 
     from analysis.turbine import hydraulic_efficiency
+    from reports.charts import efficiency_against_phi
 
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6.4, 4.2), layout="constrained")
     ok = [c for c in curve if c["status"] == "ok"]
-    ax.plot([c["phi"] for c in ok], [c["efficiency"] for c in ok], "o-", label="SPH, best design")
+    points = {"phi": [c["phi"] for c in ok], "efficiency": [c["efficiency"] for c in ok], "label": "SPH, best design"}
+    marked = None
     if best.status == "ok" and "efficiency" in best.record["measures"]:
-        ax.plot([design_phi], [best.record["measures"]["efficiency"]], "k*", ms=10, label=f"the search's point, φ = {design_phi:g}")
+        marked = {"phi": design_phi, "efficiency": best.record["measures"]["efficiency"], "label": f"the search's point, φ = {design_phi:g}"}
     phi = np.linspace(0.0, 1.0, 101)
     beta = best.record["measures"].get("outflow_angle_deg") if best.status == "ok" else None
+    references = []
     if beta is not None:
-        ax.plot(phi, hydraulic_efficiency(phi, 1.0, beta), "C1--", label=f"Euler, measured β = {beta:.1f}°")
-    ax.plot(phi, hydraulic_efficiency(phi, 1.0, best_bucket.exit_angle), "C2:", label=f"Euler, exit angle β = {best_bucket.exit_angle:.1f}°")
-    ax.set_xlabel("speed ratio φ = u / V_j [-]")
-    ax.set_ylabel("hydraulic efficiency [-]")
-    ax.set_ylim(bottom=0.0)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize="small")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+        references.append({"phi": phi, "efficiency": hydraulic_efficiency(phi, 1.0, beta), "style": "C1--", "label": f"Euler, measured β = {beta:.1f}°"})
+    references.append({"phi": phi, "efficiency": hydraulic_efficiency(phi, 1.0, best_bucket.exit_angle), "style": "C2:",
+                       "label": f"Euler, exit angle β = {best_bucket.exit_angle:.1f}°"})
+    efficiency_against_phi(points, marked, references, path)
