@@ -3,7 +3,7 @@
 Kleefsman, Fekken, Veldman, Iwanowski & Buchner (2005), J. Comput. Phys. 206, 363: tank
 3.22 x 1.0 x 1.0 m, a water column 1.228 m long and 0.55 m high across the full width against the
 far wall, and a 0.161 x 0.403 x 0.161 m box on the floor 0.6635 m from the near wall, centred in y.
-Settings of the benchmark (issue 4): Wendland, h = 2 dp, artificial viscosity 0.02, delta-SPH 0.1,
+Settings of the benchmark: Wendland, h = 2 dp, artificial viscosity 0.02, delta-SPH 0.1,
 CFL 0.2, c0 = 10 sqrt(2 g H).
 
 Run as ``pelton bench`` or, with only NumPy, trimesh and Warp installed,

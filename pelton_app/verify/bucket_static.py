@@ -112,15 +112,15 @@ DIMS = (2, 3)
 DEFAULT_DP = {2: DIAMETER / 20, 3: 0.002}
 """Default particle spacing [m]: d_j/dp = 20 in 2D, dp = 2 mm in 3D."""
 DP_SERIES = {2: (DIAMETER / 10, DIAMETER / 20, DIAMETER / 40), 3: (0.002, 0.0015, 0.001)}
-"""Spacings of the convergence study [m] (3D: the issue's 2, 1.5 and 1 mm)."""
+"""Spacings of the convergence study [m] (3D: d_j/dp = 18.5, 24.7 and 37)."""
 EXTENTS = ()
 """No length must be a whole number of spacings (the curved walls are sampled on the lattice)."""
 SHEET_SETTINGS = {"density_out": "exclude"}
 """Fluid leaving the density band is removed and counted, not a stop (:class:`sph.Physics`
-``density_out``, DualSPHysics's RhopOut, on by default there). In 3D at dp = 2 mm the edge of
-the sheet sweeping round the lip's outer corner stretched two of 60 k particles below 0.8 ρ0 at
-t = 6.8 ms (ρ = 0.8 ρ0 is p = -0.8 B, -4.5 MPa), and the run stopped there on the CPU and the
-GPU alike; every other particle lay within 0.975-1.06 ρ0. The share excluded is reported
+``density_out``, DualSPHysics's RhopOut, on by default there): the edge of the thin sheet that
+sweeps round the lip's outer corner can stretch single particles below 0.8 ρ0 (p = -0.8 B, a
+tension no water film carries) while the rest of the water stays within a few per cent of ρ0;
+such particles are dropped rather than the run. The share excluded is reported
 (``density_excluded_fraction``) and warned about past 1 %
 (:data:`pelton_app.verify.result.EXCLUDED_TOLERANCE`)."""
 SHEET_SETTINGS_3D = {**SHEET_SETTINGS, "pair_tension": False}

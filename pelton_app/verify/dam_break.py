@@ -64,7 +64,7 @@ FRONT_RADIUS = 2.0
 FRONT_NEIGHBOURS = 3
 """Neighbours a particle needs to count as part of the front [-]."""
 ALPHA = 0.02
-"""Artificial viscosity [-] (the SPHERIC dam-break setting of the benchmark, issue 4)."""
+"""Artificial viscosity [-] (the SPHERIC dam-break setting of ``pelton bench``, :mod:`pelton_app.bench`)."""
 EXTENTS = ((COLUMN_WIDTH, "column width a"),)
 """Lengths [m] that dp must divide into whole particles, with their names."""
 DIMS = (2,)

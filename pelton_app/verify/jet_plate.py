@@ -105,7 +105,7 @@ PROBE_HEIGHT = 1.0
 PENETRATION_TIME = 2.0
 """tU/L at which fluid particles below the plate surface are counted [-]."""
 ALPHA = 0.1
-"""Artificial viscosity coefficient [-] (as in the DualSPHysics 5.4 runs of peer-figures.md); it
+"""Artificial viscosity coefficient [-] (the value of the DualSPHysics 5.4 comparison runs); it
 also damps the acoustic ringing that the impact leaves in the weakly compressible jet."""
 PHYSICS = {"gravity": (0.0, 0.0, 0.0)}
 """The case's deviations from :class:`sph.Physics`' defaults: no gravity (the thesis's set-up;
@@ -129,9 +129,9 @@ SUMMARY = "jet on a flat plate (2D slot, 3D round jet): stagnation pressure, wal
 NEAR_WALL_TOLERANCE = 0.25
 """Largest difference between the window-mean pressure of the plate's surface particles next to
 the axis and of the fluid probe a spacing above them, in p_s [-]. The pressure is continuous at
-a wall: with Adami walls the two agree within 1-3 % (README); DBC walls, whose particles repel
-the water across a gap of about h, read 4-25 p_s in the wall and 0.3 p_s (or nothing) in the
-gap, and their stagnation pressure is then not an answer."""
+a wall, and Adami walls, extrapolated from the fluid, keep it so to a few per cent; DBC walls,
+whose particles repel the water across a gap of about h, read several p_s in the wall and a
+fraction of p_s (or nothing) in the gap, and their stagnation pressure is then not an answer."""
 
 
 def near_wall_warnings(probe_mean, wall_mean):
@@ -199,9 +199,8 @@ def penetration_warnings(most, deepest_dp, when_tU_L):
     The thesis counted DBC's leaks through the plate at tU/L = 2 (``penetrating``). A finer
     Adami run leaks nothing but can have a few particles pushed past the surface, into the
     outer half-spacing of the plate's first particle layer, by the impact's water hammer
-    (ρ U0 c0), and expelled again (3D, d/dp = 40, CPU: up to 104 of 119 k fluid particles from
-    tU/L = 1.6 to 2.3, at most 0.495 dp deep, none from 2.4 on): the run is not silently wrong,
-    but the user is told.
+    (ρ U0 c0), and expelled again as the impact passes: the run is not silently wrong, but the
+    user is told.
 
     Parameters
     ----------

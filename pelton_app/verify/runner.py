@@ -37,7 +37,8 @@ NAME = "runner"
 SECTOR = 3
 """3D: buckets of the sector [-]."""
 PHIS = (0.3, 0.4, 0.47, 0.55, 0.7)
-"""Speed ratios of the efficiency curve [-] (the issue's 0.3 ... 0.7)."""
+"""Speed ratios of the efficiency curve [-]: about Euler's optimum phi = C_v / 2
+(:func:`analysis.turbine.optimum_speed_ratio`), where a parabola through them finds the peak."""
 CV = 0.97
 """Nozzle velocity coefficient for the head-based figures [-] (thesis §3.1: 2-8 % nozzle loss)."""
 DIMS = bucket_rotating.DIMS
