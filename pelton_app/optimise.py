@@ -263,7 +263,7 @@ class BucketObjective:
         from geometry.errors import GeometryError
 
         wp.config.log_level = wp.LOG_WARNING
-        from pelton_app.verify import get_case
+        from pelton_app.cases import get_case
 
         try:
             self.bucket(params)
@@ -756,7 +756,7 @@ def load_optimisation(path):
         value out of range, a parameter that is not a bucket dimension, bounds not ``lo < hi``,
         a preset outside the bounds, an unknown case or case option.
     """
-    from pelton_app.verify import VerifyInputError, get_case
+    from pelton_app.cases import VerifyInputError, get_case
 
     path = Path(path)
     try:

@@ -21,7 +21,7 @@ A run directory holds
 Every file is written under a temporary name and renamed, so a run killed at any moment leaves
 only whole files; ``--resume`` continues from the checkpoint and repeats the uninterrupted run
 bit for bit on the CPU (the write instants are fixed from the start,
-:func:`pelton_app.verify.case.write_instants`). A first Ctrl-C stops at the next write instant
+:func:`pelton_app.cases.case.write_instants`). A first Ctrl-C stops at the next write instant
 with a checkpoint there; a second stops at once (the last checkpoint stays).
 """
 
@@ -42,7 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pelton_app import cases
+from pelton_app import casefile
 
 CASE_FILE = "case.toml"
 SUMMARY_FILE = "summary.json"
@@ -105,7 +105,7 @@ def write_json(path: Path, data: dict) -> None:
 
 def write_timeseries(path: Path, series) -> None:
     """The scalar columns of ``series`` as CSV, ``t_s`` first, written atomically."""
-    from pelton_app.verify.case import TIME_COLUMN
+    from pelton_app.cases.case import TIME_COLUMN
 
     names = [TIME_COLUMN] + [n for n in series.scalars if n != TIME_COLUMN]
     buffer = io.StringIO()
@@ -133,7 +133,7 @@ def _now() -> str:
     return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
 
 
-def default_directory(case: cases.Case) -> Path:
+def default_directory(case: casefile.Case) -> Path:
     """``runs/NAME`` in the working folder."""
     return Path("runs") / case.case.name
 
@@ -223,7 +223,7 @@ def plan(case_arg: str | None, out: str | os.PathLike | None, resume: bool, sets
     Parameters
     ----------
     case_arg : str or None
-        Case file path or shipped name (:data:`pelton_app.cases.DEFAULT_CASE` if None).
+        Case file path or shipped name (:data:`pelton_app.casefile.DEFAULT_CASE` if None).
     out : path-like or None
         Run directory (``runs/NAME`` if None).
     resume : bool
@@ -236,7 +236,7 @@ def plan(case_arg: str | None, out: str | os.PathLike | None, resume: bool, sets
     Returns
     -------
     case : Case
-        The validated case (the directory's own for a resume); :func:`pelton_app.cases.prepare`
+        The validated case (the directory's own for a resume); :func:`pelton_app.casefile.prepare`
         builds its scene and checks its size next.
     directory : pathlib.Path
 
@@ -263,9 +263,9 @@ def plan(case_arg: str | None, out: str | os.PathLike | None, resume: bool, sets
                 status = None
             if status == "finished":
                 raise RunError(f"{directory} holds a finished run: nothing to resume (use --force to run it again, or another --out)")
-        case = cases.load(str(directory / CASE_FILE))
+        case = casefile.load(str(directory / CASE_FILE))
     else:
-        case = cases.load(case_arg, sets)
+        case = casefile.load(case_arg, sets)
         directory = Path(out) if out is not None else default_directory(case)
     return case, directory
 
@@ -286,7 +286,7 @@ def check_directory(directory: Path, resume: bool, force: bool) -> None:
         raise RunError(f"{directory} already holds a run ({found}): use --resume to continue it, --force to start over, or another --out")
 
 
-def simulate(case: cases.Case, directory: Path, prepared, resume: bool = False, pdf: bool = False, report: bool = True) -> Outcome:
+def simulate(case: casefile.Case, directory: Path, prepared, resume: bool = False, pdf: bool = False, report: bool = True) -> Outcome:
     """Run a planned case into ``directory`` (see the module docstring for what it writes).
 
     Parameters
@@ -294,7 +294,7 @@ def simulate(case: cases.Case, directory: Path, prepared, resume: bool = False, 
     case, directory
         From :func:`plan`.
     prepared : Prepared
-        ``pelton_app.cases.prepare(case, device)``.
+        ``pelton_app.casefile.prepare(case, device)``.
     resume : bool
         Continue from the checkpoint in ``directory`` (from the start if it has none).
     pdf : bool
@@ -309,9 +309,9 @@ def simulate(case: cases.Case, directory: Path, prepared, resume: bool = False, 
     """
     from sph import HealthError, Solver
 
-    from pelton_app.verify.case import Series, drive, write_instants
+    from pelton_app.cases.case import Series, drive, write_instants
 
-    resolved = cases.resolved(case, prepared.settings, prepared.physics, prepared.scene.dim)
+    resolved = casefile.resolved(case, prepared.settings, prepared.physics, prepared.scene.dim)
     device = prepared.settings.get("device", "cpu")
     directory.mkdir(parents=True, exist_ok=True)
     checkpoint = directory / CHECKPOINT_DIR
@@ -322,7 +322,7 @@ def simulate(case: cases.Case, directory: Path, prepared, resume: bool = False, 
                 shutil.rmtree(path)
             elif path.exists():
                 path.unlink()
-        _write_text(directory / CASE_FILE, cases.to_toml(resolved))
+        _write_text(directory / CASE_FILE, casefile.to_toml(resolved))
     checkpoint.mkdir(exist_ok=True)
 
     started = _now()
@@ -380,7 +380,7 @@ def simulate(case: cases.Case, directory: Path, prepared, resume: bool = False, 
 
     summary = {"case": case.kind, "name": case.case.name, "description": case.case.description, "result": {},
                "settings": resolved.to_dict(), "wall_s": None, "device": device, "particles": particles,
-               "particle_slots": cases.particle_slots(prepared), "steps": None, "started_at": started, "finished_at": None,
+               "particle_slots": casefile.particle_slots(prepared), "steps": None, "started_at": started, "finished_at": None,
                "status": None, "cause": None, "versions": versions(), "health": {}}
     code = 0
     try:

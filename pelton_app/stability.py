@@ -17,7 +17,7 @@ Each stored run of a study (a record of :mod:`pelton_app.study`) is put in one o
   a worker that died): not part of the stability question, listed so that nothing goes missing.
 
 Each case judges its own runs: its module's ``ACCEPTANCE``
-(:class:`pelton_app.verify.acceptance.Acceptance`) holds the tolerance of the case's error and
+(:class:`pelton_app.cases.acceptance.Acceptance`) holds the tolerance of the case's error and
 its further checks, computed from what the case's ``run`` already returns (the record's
 ``result``), so they need no re-run; each case module gives the reasons for its bounds.
 This module applies them, and the checks that hold for every case: a result that reports ``penetration_worst`` (the engine's count of fluid found
@@ -25,7 +25,7 @@ inside walls under a ``penetration_allowance``, :attr:`sph.Solver.penetration_wo
 report 0 (``inside walls``): an allowance lets such a run finish, and a finished run with water
 inside its walls is what this matrix calls a silent failure. Likewise a result that reports
 ``density_excluded_fraction`` (fluid removed for leaving the density band, ``density_out =
-"exclude"``) must keep it within :data:`pelton_app.verify.result.EXCLUDED_TOLERANCE`
+"exclude"``) must keep it within :data:`pelton_app.cases.result.EXCLUDED_TOLERANCE`
 (``excluded``); past it the result carries its own warning.
 
 A case without ``ACCEPTANCE`` cannot be classified (:class:`StabilityInputError`).
@@ -38,8 +38,8 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pelton_app.verify.acceptance import Check, count_zero, finite_number
-from pelton_app.verify.result import EXCLUDED_TOLERANCE
+from pelton_app.cases.acceptance import Check, count_zero, finite_number
+from pelton_app.cases.result import EXCLUDED_TOLERANCE
 
 WITHIN = "within tolerance"
 STOPPED = "stopped"
@@ -158,15 +158,15 @@ def parse_stop(cause):
 
 
 def acceptances():
-    """Case name -> its :class:`~pelton_app.verify.acceptance.Acceptance`, for every case module
-    that provides ``ACCEPTANCE`` (in :data:`pelton_app.verify.CASES` order)."""
-    from pelton_app.verify import CASES
+    """Case name -> its :class:`~pelton_app.cases.acceptance.Acceptance`, for every case module
+    that provides ``ACCEPTANCE`` (in :data:`pelton_app.cases.CASES` order)."""
+    from pelton_app.cases import CASES
 
     return {name: module.ACCEPTANCE for name, module in CASES.items() if getattr(module, "ACCEPTANCE", None) is not None}
 
 
 def tolerance(case):
-    """The :class:`~pelton_app.verify.acceptance.Acceptance` of ``case``; :class:`StabilityInputError`
+    """The :class:`~pelton_app.cases.acceptance.Acceptance` of ``case``; :class:`StabilityInputError`
     naming the cases that have one otherwise."""
     known = acceptances()
     try:
@@ -358,9 +358,9 @@ def _default(case, name):
     """The default of a case option that a run does not set (``physics.*``: the case's scheme)."""
     import inspect
 
-    from pelton_app.verify import CASES
+    from pelton_app.cases import CASES
 
-    from pelton_app.verify import tank
+    from pelton_app.cases import tank
 
     parameter = inspect.signature(CASES[case].run).parameters.get(name.split(".")[0])
     if "." in name or parameter is None or parameter.default is inspect.Parameter.empty:

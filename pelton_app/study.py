@@ -4,12 +4,12 @@ A sweep file (TOML) names a verification case, its fixed settings and the parame
 
     [study]
     name = "smoke"                    # names the output directory
-    case = "hydrostatic"              # a case of pelton_app.verify.CASES
+    case = "hydrostatic"              # a case of pelton_app.cases.CASES
     description = "..."               # optional
     group = "walls"                   # optional: the parameter that colours the plot
     t_end = 0.05                      # any other key is a setting of every run that does not
     physics.shepard_every = 0         # sweep it; physics.* override the case's Physics settings
-                                      # (pelton_app.verify.tank.physics_overrides)
+                                      # (pelton_app.cases.tank.physics_overrides)
 
     [sweep]                           # lists of values; their cartesian product is run
     walls = ["adami", "dbc"]
@@ -245,8 +245,8 @@ def _values(values, where):
 
 def _check_settings(module, case, settings):
     """Refuse settings the case's ``run`` does not take; check physics overrides where it takes them."""
-    from pelton_app.verify import tank
-    from pelton_app.verify.result import VerifyInputError
+    from pelton_app.cases import tank
+    from pelton_app.cases.result import VerifyInputError
 
     parameters = inspect.signature(module.run).parameters
     open_ended = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in parameters.values())
@@ -285,7 +285,7 @@ def parse_sweep(data, source="sweep file"):
         For a missing or unknown table or key, an unknown case or setting, a value that is not a
         list where a list is needed, or zipped lists of unequal length; the message names the key.
     """
-    from pelton_app.verify import CASES
+    from pelton_app.cases import CASES
 
     unknown = set(data) - {"study", "sweep"}
     if unknown:
@@ -406,7 +406,7 @@ def execute_run(case, options, device):
     import warp as wp
 
     wp.config.log_level = wp.LOG_WARNING
-    from pelton_app.verify import get_case
+    from pelton_app.cases import get_case
 
     start = time.perf_counter()
     record = {"worker": f"{socket.gethostname()}:{os.getpid()}"}
@@ -582,7 +582,7 @@ def table_rows(sweep, records):
     Settings are columns under their dotted names; scalar extras of the case (``scatter``,
     ``max_speed_m_s`` ...) follow; lists and tables among the extras are left out.
     """
-    from pelton_app.verify.result import CONTRACT_KEYS
+    from pelton_app.cases.result import CONTRACT_KEYS
 
     rows = []
     for run in sweep.runs:

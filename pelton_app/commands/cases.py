@@ -16,7 +16,7 @@ def cases(ctx: typer.Context):
     """List the shipped cases (pelton cases show NAME prints one)."""
     if ctx.invoked_subcommand is not None:
         return
-    from pelton_app import cases as case_files
+    from pelton_app import casefile as case_files
 
     entries = []
     for name, path in case_files.shipped().items():
@@ -35,7 +35,7 @@ def cases(ctx: typer.Context):
 @app.command("show")
 def show(name: Annotated[str, typer.Argument(help="Shipped case name (pelton cases lists them).")]):
     """Print a shipped case file: pelton cases show jet-plate > my-case.toml."""
-    from pelton_app import cases as case_files
+    from pelton_app import casefile as case_files
 
     found = case_files.shipped()
     if name not in found:
@@ -47,7 +47,7 @@ def show(name: Annotated[str, typer.Argument(help="Shipped case name (pelton cas
 @app.command("keys")
 def keys():
     """List every key a case file may set, with its meaning and unit."""
-    from pelton_app import cases as case_files
+    from pelton_app import casefile as case_files
 
     rows = case_files.describe_keys()
     width = max(len(k) for k, _ in rows)

@@ -1,7 +1,7 @@
 """``pelton simulate``: run a case file into a run directory with snapshots, checkpoints and a report.
 
 ``pelton simulate [CASE] [--out DIR] [--device cpu|cuda] [--resume] [--set key=value]... [--pdf]``.
-With no CASE it runs :data:`pelton_app.cases.DEFAULT_CASE`. Exit codes: 0 finished, 1 stopped
+With no CASE it runs :data:`pelton_app.casefile.DEFAULT_CASE`. Exit codes: 0 finished, 1 stopped
 by a health check (the cause on stderr and in ``summary.json``), 2 bad input (one ``error:``
 line naming the key, nothing written), 130 interrupted by Ctrl-C (continue with ``--resume``).
 """
@@ -35,7 +35,7 @@ def simulate(
 
     Ctrl-C stops at the next write instant with a checkpoint; --resume continues it.
     """
-    from pelton_app import cases
+    from pelton_app import casefile
     from pelton_app import run as runs
 
     try:
@@ -43,9 +43,9 @@ def simulate(
         import warp as wp
 
         wp.config.log_level = wp.LOG_WARNING  # keep Warp's start-up and compile messages off stdout
-        prepared = cases.prepare(case_file, device)
+        prepared = casefile.prepare(case_file, device)
         runs.check_directory(directory, resume, force)
-    except (cases.CaseError, runs.RunError) as exc:
+    except (casefile.CaseError, runs.RunError) as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2)
     try:

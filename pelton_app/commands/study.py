@@ -20,7 +20,7 @@ from typing import Annotated
 
 import typer
 
-from pelton_app.verify import tank
+from pelton_app.cases import tank
 
 SweepArgument = Annotated[str, typer.Argument(metavar="SWEEP.toml", help="Sweep file; a shipped one (smoke.toml, thesis_sweep.toml) by its name.", show_default=False)]
 SchedulerOption = Annotated[str | None, typer.Option("--scheduler", metavar="ADDRESS", help="Address of a running Dask scheduler, e.g. tcp://host:8786; a LocalCluster if omitted.")]

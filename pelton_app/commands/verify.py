@@ -13,8 +13,8 @@ from typing import Annotated
 
 import typer
 
-from pelton_app import verify as cases
-from pelton_app.verify.result import CONTRACT_KEYS, VerifyInputError
+from pelton_app import cases
+from pelton_app.cases.result import CONTRACT_KEYS, VerifyInputError
 
 CaseArgument = Annotated[str | None, typer.Argument(metavar="CASE", help="Case to run; --list names them.", show_default=False)]
 DpOption = Annotated[str | None, typer.Option("--dp", metavar="M", help="Particle spacing (m); the case's default if omitted.")]
@@ -159,7 +159,7 @@ def _fail(exc, code):
 
 def _run_study(case, dim, walls, device, as_json):
     """The convergence study; in text mode each row is printed as soon as its run ends."""
-    from pelton_app.verify.convergence import ConvergenceStudy, row_line
+    from pelton_app.cases.convergence import ConvergenceStudy, row_line
 
     study = ConvergenceStudy.plan(case, dim=dim, walls=walls, device=device)
     if as_json:

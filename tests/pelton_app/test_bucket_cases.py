@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from analysis.turbine import hydraulic_efficiency
-from pelton_app.verify import bucket_rotating, bucket_scene, bucket_static
-from pelton_app.verify.result import EXCLUDED_TOLERANCE, VerifyInputError
+from pelton_app.cases import bucket_rotating, bucket_scene, bucket_static
+from pelton_app.cases.result import EXCLUDED_TOLERANCE, VerifyInputError
 
 COARSE = 0.037 / 8  # d_j / dp = 8: a few hundred fluid particles
 
@@ -135,8 +135,8 @@ def test_euler_efficiency_peaks_at_half_the_jet_speed():
 def test_runner_sweep_from_separate_points_finds_euler_peak():
     """Points run apart (one process each) and read back from JSON combine into the sweep's curve:
     efficiencies on Euler's curve at constant beta put both peaks at phi = 1/2 and eta = (1 - cos beta) / 2."""
-    from pelton_app.verify import runner
-    from pelton_app.verify.result import VerifyResult
+    from pelton_app.cases import runner
+    from pelton_app.cases.result import VerifyResult
 
     beta = 160.0
     phis = [0.3, 0.4, 0.47, 0.55, 0.7]

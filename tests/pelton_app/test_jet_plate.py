@@ -6,9 +6,9 @@ import json
 import numpy as np
 import pytest
 
-from pelton_app import verify
-from pelton_app.verify import jet_plate, tank
-from pelton_app.verify.result import CONTRACT_KEYS, VerifyInputError
+from pelton_app import cases
+from pelton_app.cases import jet_plate, tank
+from pelton_app.cases.result import CONTRACT_KEYS, VerifyInputError
 
 
 @pytest.fixture(scope="module")
@@ -18,7 +18,7 @@ def coarse_2d():
 
 
 def test_registered_and_json_ready(coarse_2d):
-    assert verify.get_case("jet-plate") is jet_plate
+    assert cases.get_case("jet-plate") is jet_plate
     assert list(coarse_2d)[: len(CONTRACT_KEYS)] == list(CONTRACT_KEYS)
     assert json.loads(json.dumps(coarse_2d)) == coarse_2d
     assert (coarse_2d["dim"], coarse_2d["walls"], coarse_2d["d_over_dp"]) == (2, "adami", 10)

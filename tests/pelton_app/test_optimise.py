@@ -181,7 +181,7 @@ def stand_in_run(dp=None, device="cpu", walls="adami", dim=None, *, preset="doub
     """
     from analysis.turbine import hydraulic_efficiency
     from geometry.bucket import PRESETS
-    from pelton_app.verify.result import VerifyResult
+    from pelton_app.cases.result import VerifyResult
 
     shape = dataclasses.replace(PRESETS[preset](jet_diameter), **(bucket or {}))
     efficiency = float(hydraulic_efficiency(phi, 1.0, shape.exit_angle)) * math.exp(-(((shape.main_radius - 0.020) / 0.004) ** 2))
@@ -192,9 +192,9 @@ def stand_in_run(dp=None, device="cpu", walls="adami", dim=None, *, preset="doub
 @pytest.fixture
 def stand_in_case(monkeypatch):
     """``bucket-rotating`` replaced by :func:`stand_in_run` in this process."""
-    from pelton_app import verify
+    from pelton_app import cases
 
-    monkeypatch.setitem(verify.CASES, opt.BUCKET_CASE, types.SimpleNamespace(run=stand_in_run))
+    monkeypatch.setitem(cases.CASES, opt.BUCKET_CASE, types.SimpleNamespace(run=stand_in_run))
     return stand_in_run
 
 
@@ -294,7 +294,7 @@ def test_command_end_to_end_writes_the_report_and_resumes(tmp_path, app, stand_i
 
 
 def _bucket_case_missing():
-    from pelton_app.verify import VerifyInputError, get_case
+    from pelton_app.cases import VerifyInputError, get_case
 
     try:
         get_case(opt.BUCKET_CASE)

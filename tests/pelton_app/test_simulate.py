@@ -17,11 +17,11 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from pelton_app import cases
+from pelton_app import casefile
 from pelton_app import run as runs
 from pelton_app.cli import app
-from pelton_app.verify import jet_plate
-from pelton_app.verify.case import write_instants
+from pelton_app.cases import jet_plate
+from pelton_app.cases.case import write_instants
 
 REPO = Path(__file__).resolve().parents[2]
 TINY = ["hydrostatic", "--set", "resolution.dp=0.05", "--set", "run.t_end=0.5", "--set", "run.output_every=0.01",
@@ -91,7 +91,7 @@ def test_default_case_at_a_tiny_size_writes_the_run_directory(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert set(summary) >= {"case", "name", "description", "result", "settings", "wall_s", "device", "particles", "steps",
                             "started_at", "finished_at", "status", "cause", "versions", "health"}
-    assert (summary["case"], summary["name"], summary["status"], summary["device"]) == ("jet-plate", cases.DEFAULT_CASE, "finished", "cpu")
+    assert (summary["case"], summary["name"], summary["status"], summary["device"]) == ("jet-plate", casefile.DEFAULT_CASE, "finished", "cpu")
     assert set(summary["versions"]) == {"pelton", "warp", "numpy", "python"}
     assert summary["result"]["case"] == "jet-plate" and summary["result"]["d_over_dp"] == 4 and summary["steps"] == summary["result"]["steps"]
     assert [c["name"] for c in summary["result"]["curves"]] == ["wall_pressure_profile"]
@@ -224,7 +224,7 @@ def test_sigkill_at_a_random_moment_then_resume_is_bitwise_the_same(reference, t
             np.load(path).files
     for _, snapshot in read_pvd(out / "snapshots" / "particles.pvd"):
         assert snapshot.is_file()
-    cases.load(str(out / "case.toml"))
+    casefile.load(str(out / "case.toml"))
     assert not (out / "summary.json").exists()
     resumed = spawn("--resume", "--out", str(out), "--no-report", cwd=tmp_path)
     stdout, stderr = resumed.communicate(timeout=120)

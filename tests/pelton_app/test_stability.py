@@ -13,7 +13,7 @@ from pelton_app import stability
 from pelton_app.commands.stability import stability as stability_command
 from pelton_app.commands.study import sweep_path
 from pelton_app.study import load_sweep
-from pelton_app.verify import bucket_rotating, bucket_static, dam_break, hydrostatic, jet_plate
+from pelton_app.cases import bucket_rotating, bucket_static, dam_break, hydrostatic, jet_plate
 
 DP = 0.02
 T_END = 24.0
@@ -123,7 +123,7 @@ def test_hydrostatic_and_dam_break_records_are_classified_by_their_case():
 
 
 def test_every_case_but_the_runner_sweep_is_judged_by_its_own_module():
-    from pelton_app.verify import CASES
+    from pelton_app.cases import CASES
 
     assert list(stability.acceptances()) == [n for n in CASES if n != "runner"]
     assert all(stability.tolerance(n) is CASES[n].ACCEPTANCE for n in stability.acceptances())
@@ -249,7 +249,7 @@ def test_static_bucket_is_judged_by_momentum_pressure_bound_and_in_3d_by_the_tap
 
 
 def test_water_excluded_beyond_the_tolerance_is_flagged_by_its_warning_and_silent_without():
-    from pelton_app.verify.result import exclusion_extras
+    from pelton_app.cases.result import exclusion_extras
 
     kept = _static(3, outflow_angle_deg=139.0, **exclusion_extras(2, 40000, 20000, []))
     assert stability.classify(kept).status == stability.WITHIN

@@ -121,8 +121,8 @@ def test_thesis_sweep_plans_22_runs_for_jet_plate():
 
 
 def test_physics_overrides_reach_the_scheme():
-    from pelton_app.verify import tank
-    from pelton_app.verify.result import VerifyInputError
+    from pelton_app.cases import tank
+    from pelton_app.cases.result import VerifyInputError
 
     overrides = tank.physics_overrides({"density_diffusion": False, "shepard_every": 50, "dbc_steps": 100, "dt_min": 5e-9, "density_bounds": [0.5, 2.0]})
     scheme = tank.physics("dbc", 20.0, 10.0, 8e-3, None, overrides)

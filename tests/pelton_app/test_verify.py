@@ -10,11 +10,11 @@ import pytest
 import typer
 from typer.testing import CliRunner
 
-from pelton_app import verify
+from pelton_app import cases
 from pelton_app.commands.verify import verify as verify_command
-from pelton_app.verify import dam_break, hydrostatic, tank
-from pelton_app.verify.convergence import ConvergenceStudy
-from pelton_app.verify.result import CONTRACT_KEYS, VerifyInputError, VerifyResult
+from pelton_app.cases import dam_break, hydrostatic, tank
+from pelton_app.cases.convergence import ConvergenceStudy
+from pelton_app.cases.result import CONTRACT_KEYS, VerifyInputError, VerifyResult
 
 
 @pytest.fixture(scope="module")
@@ -101,8 +101,8 @@ def test_measured_front_series():
 
 
 def test_registry_names_the_cases_with_their_series():
-    assert {"hydrostatic", "dam-break", "jet-plate"} <= set(verify.CASES)
-    for module in verify.CASES.values():
+    assert {"hydrostatic", "dam-break", "jet-plate"} <= set(cases.CASES)
+    for module in cases.CASES.values():
         assert module.DIMS[0] == 2
         for dim in module.DIMS:
             series = module.DP_SERIES[dim]
@@ -116,10 +116,10 @@ def test_registry_names_the_cases_with_their_series():
 def test_list_names_the_cases(runner, app):
     result = runner.invoke(app, ["verify", "--list"])
     assert result.exit_code == 0
-    assert [line.split()[0] for line in result.stdout.splitlines()] == list(verify.CASES)
+    assert [line.split()[0] for line in result.stdout.splitlines()] == list(cases.CASES)
     listing = invoke_json(runner, app, "--list")["cases"]
-    assert [c["case"] for c in listing] == list(verify.CASES) and listing[0]["dims"] == [2, 3]
-    assert list(verify.CASES)[:3] == ["hydrostatic", "dam-break", "jet-plate"]
+    assert [c["case"] for c in listing] == list(cases.CASES) and listing[0]["dims"] == [2, 3]
+    assert list(cases.CASES)[:3] == ["hydrostatic", "dam-break", "jet-plate"]
 
 
 def fake_case(errors):
@@ -133,7 +133,7 @@ def fake_case(errors):
 
 
 def test_convergence_json_reports_rows_and_orders(runner, app, monkeypatch):
-    monkeypatch.setitem(verify.CASES, "fake", fake_case(lambda dp: 0.05 + 40.0 * dp**2))
+    monkeypatch.setitem(cases.CASES, "fake", fake_case(lambda dp: 0.05 + 40.0 * dp**2))
     data = invoke_json(runner, app, "fake", "--convergence")
     assert [r["dp"] for r in data["rows"]] == [0.04, 0.02, 0.01]
     assert set(data["rows"][0]) == {"dp", "particles", "steps", "error", "wall_s"}
@@ -147,7 +147,7 @@ def test_convergence_json_reports_rows_and_orders(runner, app, monkeypatch):
 
 
 def test_convergence_table_in_text(runner, app, monkeypatch):
-    monkeypatch.setitem(verify.CASES, "fake", fake_case(lambda dp: 3.0 * dp))
+    monkeypatch.setitem(cases.CASES, "fake", fake_case(lambda dp: 3.0 * dp))
     result = runner.invoke(app, ["verify", "fake", "--convergence", "--walls", "dbc"])
     assert result.exit_code == 0, result.output
     lines = result.stdout.strip().splitlines()
@@ -161,7 +161,7 @@ def test_study_checks_every_spacing_before_running(monkeypatch):
     calls = []
     module = fake_case(lambda dp: dp)
     module.run = lambda **kw: calls.append(kw)
-    monkeypatch.setitem(verify.CASES, "fake", module)
+    monkeypatch.setitem(cases.CASES, "fake", module)
     with pytest.raises(VerifyInputError, match="does not divide the depth"):
         ConvergenceStudy.plan("fake", dps=[0.04, 0.03]).run()
     assert calls == []
@@ -236,7 +236,7 @@ def test_tank_helpers():
 def test_geometry_and_probes_follow_the_runs_smoothing_length():
     """A ``physics.h_over_dp`` override thickens the walls (ceil(2h/dp) layers) and raises the
     inlet buffer with the kernel, as the scheme does."""
-    from pelton_app.verify import hydrostatic, jet_plate
+    from pelton_app.cases import hydrostatic, jet_plate
 
     base, wide = hydrostatic.prepare(0.05), hydrostatic.prepare(0.05, physics={"h_over_dp": 2.1})
     assert (base.physics.h_over_dp, wide.physics.h_over_dp) == (1.7, 2.1)
@@ -251,4 +251,4 @@ def test_geometry_and_probes_follow_the_runs_smoothing_length():
 @pytest.mark.parametrize("case", ["hydrostatic", "jet-plate", "bucket-static", "bucket-rotating"])
 def test_a_gravity_override_is_refused_in_one_line(case):
     with pytest.raises(VerifyInputError, match=r"^physics.gravity cannot be overridden"):
-        verify.CASES[case].prepare(dim=2, physics={"gravity": [0.0, -1.0, 0.0]})
+        cases.CASES[case].prepare(dim=2, physics={"gravity": [0.0, -1.0, 0.0]})

@@ -21,8 +21,8 @@ Hermosa, Albuquerque, ch. 5.
 
 from dataclasses import dataclass, field
 
-from pelton_app.verify import get_case
-from pelton_app.verify.result import VerifyInputError
+from pelton_app.cases import get_case
+from pelton_app.cases.result import VerifyInputError
 
 ROW_KEYS = ("dp", "particles", "steps", "error", "wall_s")
 """Columns of a convergence table."""
@@ -62,7 +62,7 @@ class ConvergenceStudy:
         Parameters
         ----------
         case : str
-            Case name (see :data:`pelton_app.verify.CASES`).
+            Case name (see :data:`pelton_app.cases.CASES`).
         dim : int, optional
             Space dimension (the case's default if None).
         walls : {"adami", "dbc"}, optional
@@ -77,7 +77,7 @@ class ConvergenceStudy:
         VerifyInputError
             For an unknown case, dim, wall condition or device, or fewer than two spacings.
         """
-        from pelton_app.verify import tank
+        from pelton_app.cases import tank
 
         module = get_case(case)
         dim = tank.check_dim(dim, module.DIMS)
@@ -102,7 +102,7 @@ class ConvergenceStudy:
         Parameters
         ----------
         on_result : callable, optional
-            Called with each :class:`~pelton_app.verify.result.VerifyResult` as soon as it is
+            Called with each :class:`~pelton_app.cases.result.VerifyResult` as soon as it is
             done (progress display).
 
         Raises
@@ -112,7 +112,7 @@ class ConvergenceStudy:
         sph.HealthError
             If a run becomes unstable; ``results`` and ``on_result`` keep the runs before it.
         """
-        from pelton_app.verify import tank
+        from pelton_app.cases import tank
 
         module = get_case(self.case)
         for dp in self.dps:

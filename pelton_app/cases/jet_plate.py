@@ -53,7 +53,7 @@ The reference profiles are the free-streamline solution of the plane jet (2D) an
 momentum-balanced Gaussian of Beltaos & Rajaratnam's form (3D),
 :func:`analysis.impingement.wall_pressure_profile`.
 
-Scheme: :class:`sph.Physics`' defaults (:func:`pelton_app.verify.tank.physics`) with
+Scheme: :class:`sph.Physics`' defaults (:func:`pelton_app.cases.tank.physics`) with
 c0 = ``c0_factor`` U0 (the default 10; the thesis found c0/U0 between 5 and 10 best), artificial
 viscosity :data:`ALPHA`, Adami or DBC walls, and no gravity (:data:`PHYSICS`).
 
@@ -73,10 +73,10 @@ import math
 
 import numpy as np
 
-from pelton_app.verify import tank
-from pelton_app.verify.acceptance import Acceptance, Check, count_zero, finite_number
-from pelton_app.verify.case import Prepared, check_number, curve, curve_series, drive, json_number
-from pelton_app.verify.result import VerifyInputError, VerifyResult
+from pelton_app.cases import tank
+from pelton_app.cases.acceptance import Acceptance, Check, count_zero, finite_number
+from pelton_app.cases.case import Prepared, check_number, curve, curve_series, drive, json_number
+from pelton_app.cases.result import VerifyInputError, VerifyResult
 
 NAME = "jet-plate"
 SPEED = 40.0
@@ -338,7 +338,7 @@ U0^2, for the window-mean wall pressure profile."""
 
 
 def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_factor=None, t_end=T_END, physics=None, jet_speed=SPEED, output_every=OUTPUT_DT):
-    """Check the inputs and build the jet on the plate (:mod:`pelton_app.verify.case` protocol).
+    """Check the inputs and build the jet on the plate (:mod:`pelton_app.cases.case` protocol).
 
     Parameters
     ----------
@@ -360,7 +360,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
         that ends before the end of the window takes the part of it that it reaches).
     physics : dict, optional
         Overrides of the scheme's settings, e.g. ``{"shepard_every": 50, "dbc_steps": 100,
-        "density_diffusion": False}`` (:func:`pelton_app.verify.tank.physics_overrides`).
+        "density_diffusion": False}`` (:func:`pelton_app.cases.tank.physics_overrides`).
     jet_speed : float, optional
         Jet speed U0 [m/s] (the thesis's 40 m/s by default); c0 = ``c0_factor`` U0 and every
         time is in units of L/U0.
@@ -603,7 +603,7 @@ def checks(result, settings):
 
     Returns
     -------
-    list of pelton_app.verify.acceptance.Check
+    list of pelton_app.cases.acceptance.Check
     """
     from analysis.impingement import tait_water_hammer
     from sph.inlets import volume_flow

@@ -6,7 +6,7 @@ d_j = 37 mm at U0 = 20 m/s into a static bucket of three cylinder shapes
 (thesis appendix B.4, :meth:`sph.Profile.klemetsen`) through a buffer-zone inlet
 (:class:`sph.Inlet`) — what the thesis could not do — or a uniform jet for comparison, and
 walls of Adami et al. (2012) without repulsive forces, free-slip for the artificial viscosity
-(:data:`pelton_app.verify.bucket_scene.WALL_SETTINGS`) and pushing only (``wall_tension = False`` of :class:`sph.Physics`: a
+(:data:`pelton_app.cases.bucket_scene.WALL_SETTINGS`) and pushing only (``wall_tension = False`` of :class:`sph.Physics`: a
 sheet leaves the lip at zero pressure instead of wrapping round it by suction).
 
 * **3D**: the bucket section extruded over its 0.1 m length with open ends, the round jet on
@@ -64,10 +64,10 @@ from types import SimpleNamespace
 import numpy as np
 
 from analysis.metrics import STANDARD_GRAVITY
-from pelton_app.verify import bucket_scene, tank
-from pelton_app.verify.acceptance import Acceptance, Check, finite_number, stored_warnings
-from pelton_app.verify.case import Prepared, drive, json_number
-from pelton_app.verify.result import VerifyInputError, VerifyResult
+from pelton_app.cases import bucket_scene, tank
+from pelton_app.cases.acceptance import Acceptance, Check, finite_number, stored_warnings
+from pelton_app.cases.case import Prepared, drive, json_number
+from pelton_app.cases.result import VerifyInputError, VerifyResult
 
 NAME = "bucket-static"
 DIAMETER = 0.037
@@ -91,7 +91,7 @@ OUTPUT_DT = 5e-4
 INLET_HEIGHT = 3.0
 """Height of the inlet plane above the inlet edge [d_j]: where the jet is free, at zero pressure
 (a plane jet's axis pressure is 0.002 p_s three widths upstream of a wall,
-:mod:`pelton_app.verify.jet_plate`); an inlet nearer the impact would impose the jet's speed
+:mod:`pelton_app.cases.jet_plate`); an inlet nearer the impact would impose the jet's speed
 where it should already have slowed down."""
 EDGE_CLEARANCE = 1.0
 """Clearance between the jet's outer edge and the inlet edge [dp]: the reconstruction has the
@@ -122,7 +122,7 @@ sweeps round the lip's outer corner can stretch single particles below 0.8 ρ0 (
 tension no water film carries) while the rest of the water stays within a few per cent of ρ0;
 such particles are dropped rather than the run. The share excluded is reported
 (``density_excluded_fraction``) and warned about past 1 %
-(:data:`pelton_app.verify.result.EXCLUDED_TOLERANCE`)."""
+(:data:`pelton_app.cases.result.EXCLUDED_TOLERANCE`)."""
 SHEET_SETTINGS_3D = {**SHEET_SETTINGS, "pair_tension": False}
 """In 3D also fluid-wall pairs that never attract (``pair_tension = False``). With the wall's
 pressure floored at 0 alone, the free-surface water at the lip, in tension from its truncated
@@ -136,7 +136,7 @@ inside the wall at d_j/dp = 20."""
 PHYSICS = {dim: {**bucket_scene.WALL_SETTINGS, **sheet, "gravity": (0.0, -STANDARD_GRAVITY, 0.0)}
                   for dim, sheet in ((2, SHEET_SETTINGS), (3, SHEET_SETTINGS_3D))}
 """The case's deviations from :class:`sph.Physics`' defaults, by dimension: the bucket walls
-(:data:`pelton_app.verify.bucket_scene.WALL_SETTINGS`), the sheet settings above, and the
+(:data:`pelton_app.cases.bucket_scene.WALL_SETTINGS`), the sheet settings above, and the
 engine's gravity along -y in 3D as in 2D (the jet runs down y onto the bucket, as in
 Klemetsen's rig)."""
 MIN_ACROSS = 6
@@ -205,7 +205,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, profile="measured
         the bucket and the jet being symmetric about it; loads are the whole bucket's, the film
         and the probes read the particles with their images.
     physics : dict, optional
-        Overrides of the scheme's settings (:func:`pelton_app.verify.tank.physics_overrides`).
+        Overrides of the scheme's settings (:func:`pelton_app.cases.tank.physics_overrides`).
 
     Returns
     -------
@@ -510,7 +510,7 @@ def checks(result, settings):
 
     Returns
     -------
-    list of pelton_app.verify.acceptance.Check
+    list of pelton_app.cases.acceptance.Check
     """
     force, beta = finite_number(result.get("force_ratio")), finite_number(result.get("outflow_angle_deg"))
     cp_max, bound = finite_number(result.get("cp_max")), float(result["cp_stagnation"])

@@ -11,7 +11,7 @@ along the floor, x(t), is compared in the dimensionless form of the paper,
 with their measured points Z(T) (Figure 3, n^2 = 2, a = 2.25 in; the file
 ``pelton_app/data/martin_moyce_1952.csv``, digitised as distributed with PySPH). The tank floor
 is 6a long, so the surge reaches no far wall within the compared interval T <= 3. The scheme is
-that of :func:`pelton_app.verify.tank.physics` with c0 = 10 sqrt(2 g 2a) and artificial
+that of :func:`pelton_app.cases.tank.physics` with c0 = 10 sqrt(2 g 2a) and artificial
 viscosity 0.02; the column starts at hydrostatic density.
 
 The front is the largest x of a fluid particle that has at least :data:`FRONT_NEIGHBOURS` other
@@ -39,10 +39,10 @@ from importlib import resources
 
 import numpy as np
 
-from pelton_app.verify import tank
-from pelton_app.verify.acceptance import Acceptance, count_zero
-from pelton_app.verify.case import Prepared, check_number, curve, curve_series, drive
-from pelton_app.verify.result import VerifyResult
+from pelton_app.cases import tank
+from pelton_app.cases.acceptance import Acceptance, count_zero
+from pelton_app.cases.case import Prepared, check_number, curve, curve_series, drive
+from pelton_app.cases.result import VerifyResult
 
 NAME = "dam-break"
 INCH = 0.0254
@@ -122,7 +122,7 @@ COLUMNS = {
 
 
 def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_factor=None, physics=None):
-    """Check the inputs and build the dam break (:mod:`pelton_app.verify.case` protocol).
+    """Check the inputs and build the dam break (:mod:`pelton_app.cases.case` protocol).
 
     Parameters
     ----------
@@ -142,7 +142,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
         if None.
     physics : dict, optional
         Overrides of the scheme's Physics settings, e.g. ``{"shepard_every": 50,
-        "density_diffusion": False}`` (:func:`pelton_app.verify.tank.physics_overrides`).
+        "density_diffusion": False}`` (:func:`pelton_app.cases.tank.physics_overrides`).
 
     Returns
     -------
@@ -243,7 +243,7 @@ def checks(result, settings):
 
     Returns
     -------
-    list of pelton_app.verify.acceptance.Check
+    list of pelton_app.cases.acceptance.Check
     """
     return [count_zero("mass", result.get("removed"), "particles removed from the closed tank [-]")]
 

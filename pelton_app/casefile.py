@@ -6,7 +6,7 @@ takes the case's own default (the resolved case that a run saves has them all fi
 ============ ===================================================================================
 table        keys
 ============ ===================================================================================
-[case]       kind (one of :data:`pelton_app.verify.CASES`), name, description
+[case]       kind (one of :data:`pelton_app.cases.CASES`), name, description
 [geometry]   preset, bucket (a table of bucket dimension overrides), stl, units, mirror, n_buckets,
              pitch_ratio, sector
 [jet]        speed [m/s], diameter [m], profile ("measured" or "uniform")
@@ -20,7 +20,7 @@ table        keys
 ============ ===================================================================================
 
 :data:`KEYWORDS` maps the keys onto the keyword arguments of the case's ``prepare`` (see
-:mod:`pelton_app.verify`); a key whose keyword the chosen case does not take is refused, naming
+:mod:`pelton_app.cases`); a key whose keyword the chosen case does not take is refused, naming
 it, so a new case plugs in by its signature alone. Unknown keys are refused with the nearest
 known one; a value of the wrong type or out of range is refused in one line naming the key.
 
@@ -35,7 +35,7 @@ Examples
 >>> parse_case('[case]\\nkind = "hydrostatic"\\n[resolution]\\ndpp = 0.02\\n')
 Traceback (most recent call last):
 ...
-pelton_app.cases.CaseError: unknown key resolution.dpp — did you mean resolution.dp?
+pelton_app.casefile.CaseError: unknown key resolution.dpp — did you mean resolution.dp?
 """
 
 from __future__ import annotations
@@ -52,7 +52,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from pelton_app.verify import tank
+from pelton_app.cases import tank
 
 DEFAULT_CASE = "jet-plate-quick"
 """The shipped case that ``pelton simulate`` runs when no case is named."""
@@ -114,14 +114,14 @@ PositiveFloat = Annotated[float, Field(gt=0.0)]
 class CaseTable(_Table):
     """``[case]``: which case this is."""
 
-    kind: str = Field(description="Case to run: one of pelton_app.verify.CASES (pelton verify --list).")
+    kind: str = Field(description="Case to run: one of pelton_app.cases.CASES (pelton verify --list).")
     name: str | None = Field(None, min_length=1, description="Name of the run; the file name without .toml if omitted.")
     description: str = Field("", description="One line saying what the run is for.")
 
     @field_validator("kind")
     @classmethod
     def _known_kind(cls, kind):
-        from pelton_app.verify import CASES
+        from pelton_app.cases import CASES
 
         if kind not in CASES:
             raise ValueError(f"unknown case kind {kind!r}{suggest(kind, CASES)} (known: {', '.join(CASES)})")
@@ -233,7 +233,7 @@ class OutputsTable(_Table):
 
 class EffectivePhysicsTable(BaseModel):
     """``[effective_physics]``: the :class:`sph.Physics` a run used, every setting filled in
-    (:func:`pelton_app.verify.tank.effective_physics`): Physics' defaults, the case's ``PHYSICS``
+    (:func:`pelton_app.cases.tank.effective_physics`): Physics' defaults, the case's ``PHYSICS``
     and the ``[physics]`` overrides. A run writes it into its ``case.toml``; it is a record, not
     an input: a run rebuilds its physics from the other tables."""
 
@@ -255,13 +255,13 @@ class Case(_Table):
 
     @property
     def kind(self) -> str:
-        """The case's name in :data:`pelton_app.verify.CASES`."""
+        """The case's name in :data:`pelton_app.cases.CASES`."""
         return self.case.kind
 
     @property
     def module(self):
         """The case module."""
-        from pelton_app.verify import CASES
+        from pelton_app.cases import CASES
 
         return CASES[self.case.kind]
 
@@ -413,7 +413,7 @@ def _check_physics(overrides: dict) -> None:
     """Refuse unknown Physics settings with a suggestion, and values the engine cannot use."""
     from sph import Physics
 
-    from pelton_app.verify.result import VerifyInputError
+    from pelton_app.cases.result import VerifyInputError
 
     fields = {f.name for f in dataclasses.fields(Physics)} - set(tank.PHYSICS_OWN_KEYS)
     for key in overrides:
@@ -653,7 +653,7 @@ def prepare(case: Case, device: str | None = None):
 
     Returns
     -------
-    pelton_app.verify.case.Prepared
+    pelton_app.cases.case.Prepared
 
     Raises
     ------

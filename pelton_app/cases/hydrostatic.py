@@ -2,7 +2,7 @@ r"""Verification case ``hydrostatic``: water at rest in a tank, 2D and 3D.
 
 A tank of width 0.4 m (0.4 m x 0.4 m in 3D) holds water 0.4 m deep, started at hydrostatic
 density and left to settle for 1 s (about 17 acoustic periods 4H/c0, with c0 = 10 sqrt(2 g H)
-= 28 m/s and artificial viscosity 0.05 in the scheme of :func:`pelton_app.verify.tank.physics`).
+= 28 m/s and artificial viscosity 0.05 in the scheme of :func:`pelton_app.cases.tank.physics`).
 The pressure of every fluid particle is then compared with the exact solution
 
 .. math::
@@ -46,10 +46,10 @@ import math
 
 import numpy as np
 
-from pelton_app.verify import tank
-from pelton_app.verify.acceptance import Acceptance, Check, count_zero, finite_number
-from pelton_app.verify.case import Prepared, check_number, curve, curve_series, drive, layer_means
-from pelton_app.verify.result import VerifyInputError, VerifyResult
+from pelton_app.cases import tank
+from pelton_app.cases.acceptance import Acceptance, Check, count_zero, finite_number
+from pelton_app.cases.case import Prepared, check_number, curve, curve_series, drive, layer_means
+from pelton_app.cases.result import VerifyInputError, VerifyResult
 
 NAME = "hydrostatic"
 DEPTH = 0.4
@@ -87,7 +87,7 @@ COLUMNS = {
 
 
 def prepare(dp=None, device="cpu", walls="adami", dim=None, *, t_end=T_END, alpha=ALPHA, c0_factor=None, physics=None, output_every=None):
-    """Check the inputs and build the hydrostatic tank (:mod:`pelton_app.verify.case` protocol).
+    """Check the inputs and build the hydrostatic tank (:mod:`pelton_app.cases.case` protocol).
 
     Parameters
     ----------
@@ -108,7 +108,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, t_end=T_END, alph
         if None.
     physics : dict, optional
         Overrides of the scheme's Physics settings, e.g. ``{"shepard_every": 50,
-        "density_diffusion": False}`` (:func:`pelton_app.verify.tank.physics_overrides`).
+        "density_diffusion": False}`` (:func:`pelton_app.cases.tank.physics_overrides`).
     output_every : float, optional
         Interval between write instants [s]; None writes once, at ``t_end`` (what
         ``pelton verify`` runs). The solver stops at each write instant, so another interval
@@ -245,7 +245,7 @@ def checks(result, settings):
 
     Returns
     -------
-    list of pelton_app.verify.acceptance.Check
+    list of pelton_app.cases.acceptance.Check
     """
     speed = finite_number(result.get("max_speed_m_s"))
     bound = REST_SPEED * math.sqrt(tank.gravity(int(result.get("dim", DIMS[0]))) * DEPTH)

@@ -24,7 +24,7 @@ import pytest
 import tomli_w
 import tomllib
 
-from pelton_app import cases
+from pelton_app import casefile
 
 REPO = Path(__file__).resolve().parents[2]
 SEED = 20261212
@@ -38,7 +38,7 @@ BAD_ENUMS = {"resolution.dim": [0, 1, 4], "physics.walls": ["mdbc", "slip", ""],
 
 
 def shipped():
-    return {name: tomllib.loads(path.read_text()) for name, path in cases.shipped().items()}
+    return {name: tomllib.loads(path.read_text()) for name, path in casefile.shipped().items()}
 
 
 def leaves(data):
@@ -64,7 +64,7 @@ def known_names(table):
 
     from sph import Physics
 
-    fields = set(cases.Case.model_fields[table].annotation.model_fields) if table in cases.Case.model_fields else set()
+    fields = set(casefile.Case.model_fields[table].annotation.model_fields) if table in casefile.Case.model_fields else set()
     return fields | ({f.name for f in dataclasses.fields(Physics)} if table == "physics" else set())
 
 
@@ -75,7 +75,7 @@ def put(data, key, value):
 
 def extent_and_dim(data):
     """The largest and smallest length dp must divide [m], and the dimension of a case."""
-    from pelton_app.verify import CASES
+    from pelton_app.cases import CASES
 
     module = CASES[data["case"]["kind"]]
     dim = data.get("resolution", {}).get("dim", module.DIMS[0])
@@ -86,7 +86,7 @@ def extent_and_dim(data):
 def mutate(rng, data):
     """One bad mutation of a case: (data, what must appear in the message, kind of mutation)."""
     data = copy.deepcopy(data)
-    from pelton_app.verify import CASES
+    from pelton_app.cases import CASES
 
     kinds = ["type", "missing", "typo_key", "typo_table", "non_positive", "nan", "dp_large", "dp_huge", "dp_divide",
              "enum", "not_taken", "stl", "physics", "window", "table_type"]
@@ -121,7 +121,7 @@ def mutate(rng, data):
     if kind == "typo_table":
         table = rng.choice([t for t in data if t != "case"])
         wrong = typo(rng, table)
-        while wrong in cases.Case.model_fields:
+        while wrong in casefile.Case.model_fields:
             wrong = typo(rng, table + "q")
         data[wrong] = data.pop(table)
         return data, f"[{wrong}]", kind
@@ -148,8 +148,8 @@ def mutate(rng, data):
         put(data, key, rng.choice(BAD_ENUMS[key]))
         return data, key, kind
     if kind == "not_taken":
-        from pelton_app.cases import KEYWORDS, accepted_keywords
-        from pelton_app.verify import CASES
+        from pelton_app.casefile import KEYWORDS, accepted_keywords
+        from pelton_app.cases import CASES
 
         taken = accepted_keywords(CASES[data["case"]["kind"]])
         key = rng.choice([k for k in NOT_TAKEN if KEYWORDS[k] not in taken])
@@ -180,7 +180,7 @@ def generate(n, seed=SEED):
 
 def test_shipped_cases_are_valid():
     for name, data in shipped().items():
-        cases.prepare(cases.validate(data))
+        casefile.prepare(casefile.validate(data))
 
 
 def test_hundreds_of_mutations_are_refused_naming_the_key(tmp_path):
@@ -188,8 +188,8 @@ def test_hundreds_of_mutations_are_refused_naming_the_key(tmp_path):
     kinds = {}
     for name, data, expected, kind in generate(IN_PROCESS):
         kinds[kind] = kinds.get(kind, 0) + 1
-        with pytest.raises(cases.CaseError) as info:
-            cases.prepare(cases.validate(data, base=tmp_path))
+        with pytest.raises(casefile.CaseError) as info:
+            casefile.prepare(casefile.validate(data, base=tmp_path))
         message = str(info.value)
         assert "\n" not in message and expected in message, (name, kind, data, message)
         if kind == "dp_huge":
@@ -206,7 +206,7 @@ def test_mutations_through_the_command_line(tmp_path):
     existing = tmp_path / "existing-run"
     (existing / "snapshots").mkdir(parents=True)
     (existing / "checkpoint").mkdir()
-    (existing / "case.toml").write_text(cases.shipped()["hydrostatic"].read_text())
+    (existing / "case.toml").write_text(casefile.shipped()["hydrostatic"].read_text())
     (existing / "summary.json").write_text('{"status": "finished"}\n')
     (existing / "snapshots" / "particles_000000.vtp").write_bytes(os.urandom(512))
     (existing / "checkpoint" / "solver.npz").write_bytes(os.urandom(512))

@@ -4,7 +4,7 @@ A case module's ``prepare(dp=None, device="cpu", walls="adami", dim=None, **opti
 inputs and returns a :class:`Prepared`: the scene, the physics, the simulated duration, the write
 interval, a ``sample(solver)`` that reads one row of the time series at each write instant, and a
 ``summarise(solver, series)`` that turns the finished run into a
-:class:`~pelton_app.verify.result.VerifyResult`. :func:`drive` runs it (``pelton verify``);
+:class:`~pelton_app.cases.result.VerifyResult`. :func:`drive` runs it (``pelton verify``);
 ``pelton simulate`` runs the same object with snapshots, checkpoints and a report around it, so
 both give the same numbers.
 
@@ -200,9 +200,9 @@ def check_number(name: str, value, unit: str, minimum: float = 0.0, inclusive: b
     >>> check_number("t_end", -1.0, "s")
     Traceback (most recent call last):
     ...
-    pelton_app.verify.result.VerifyInputError: t_end must be a finite number > 0 [s] (got -1.0)
+    pelton_app.cases.result.VerifyInputError: t_end must be a finite number > 0 [s] (got -1.0)
     """
-    from pelton_app.verify.result import VerifyInputError
+    from pelton_app.cases.result import VerifyInputError
 
     ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
     if not ok or value < minimum or (value == minimum and not inclusive):

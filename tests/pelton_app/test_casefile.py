@@ -9,17 +9,17 @@ import types
 import pytest
 from typer.testing import CliRunner
 
-from pelton_app import cases, verify
+from pelton_app import casefile, cases
 from pelton_app.cli import app
-from pelton_app.verify import dam_break, hydrostatic, jet_plate, tank
+from pelton_app.cases import dam_break, hydrostatic, jet_plate, tank
 
 HYDRO = '[case]\nkind = "hydrostatic"\n'
 JET = '[case]\nkind = "jet-plate"\n'
 
 
 def error_of(text, overrides=()):
-    with pytest.raises(cases.CaseError) as info:
-        cases.prepare(cases.parse_case(text, overrides=overrides))
+    with pytest.raises(casefile.CaseError) as info:
+        casefile.prepare(casefile.parse_case(text, overrides=overrides))
     message = str(info.value)
     assert "\n" not in message
     return message
@@ -75,7 +75,7 @@ def test_each_error_names_its_key(text, expected):
 
 def test_size_is_checked_on_the_scene_before_the_solver(monkeypatch):
     # the floor from EXTENTS passes; the scene's exact slot count (fluid, walls) does not
-    monkeypatch.setattr(cases, "available_memory", lambda device: 100 * cases.BYTES_PER_PARTICLE)
+    monkeypatch.setattr(casefile, "available_memory", lambda device: 100 * casefile.BYTES_PER_PARTICLE)
     message = error_of(HYDRO + "[resolution]\ndp = 0.04\n")
     assert message.startswith("resolution.dp: dp = 0.04 m gives about 284 particles, ") and "available on cpu" in message
 
@@ -83,7 +83,7 @@ def test_size_is_checked_on_the_scene_before_the_solver(monkeypatch):
 def test_a_fine_dp_is_sized_from_the_default_scene(monkeypatch):
     # 0.2 m / 0.002 m = 100 across passes the floor (1e4 particles); scaled from the default
     # scene (d/dp = 20, 10x coarser) it is some 10^5 particles: refused before it is built
-    monkeypatch.setattr(cases, "available_memory", lambda device: 50_000 * cases.BYTES_PER_PARTICLE)
+    monkeypatch.setattr(casefile, "available_memory", lambda device: 50_000 * casefile.BYTES_PER_PARTICLE)
     built = []
     scene = jet_plate.jet_scene
     monkeypatch.setattr(jet_plate, "jet_scene", lambda dim, dp, *args: built.append(dp) or scene(dim, dp, *args))
@@ -93,49 +93,49 @@ def test_a_fine_dp_is_sized_from_the_default_scene(monkeypatch):
 
 
 def test_inlet_slots_are_counted():
-    prepared = cases.prepare(cases.parse_case(JET + "[resolution]\ndp = 0.05\n[run]\nt_end = 20.2\n"))
+    prepared = casefile.prepare(casefile.parse_case(JET + "[resolution]\ndp = 0.05\n[run]\nt_end = 20.2\n"))
     scene = prepared.scene
     from sph import Solver
 
-    assert cases.particle_slots(prepared) == Solver(scene, prepared.physics).n > scene.n_fluid + scene.n_boundary
+    assert casefile.particle_slots(prepared) == Solver(scene, prepared.physics).n > scene.n_fluid + scene.n_boundary
 
 
 def test_overrides_are_dotted_toml_values():
-    case = cases.parse_case(JET, overrides=["resolution.dp=0.05", "physics.walls=dbc", "physics.shepard_every=20", "run.t_end=21", "outputs.snapshots=false"])
+    case = casefile.parse_case(JET, overrides=["resolution.dp=0.05", "physics.walls=dbc", "physics.shepard_every=20", "run.t_end=21", "outputs.snapshots=false"])
     assert case.keywords() == {"walls": "dbc", "dp": 0.05, "t_end": 21, "physics": {"shepard_every": 20}}
     assert case.outputs.snapshots is False
-    assert cases.parse_value("{delta = 0.1}") == {"delta": 0.1} and cases.parse_value("'text'") == "text"
+    assert casefile.parse_value("{delta = 0.1}") == {"delta": 0.1} and casefile.parse_value("'text'") == "text"
     for bad, expected in [("resolution.dp", "use --set table.key=value"), ("dp=0.01", "use --set table.key=value"),
                           ("resolution.dp=0.01 0.02", "is not a TOML value"), ("case.kind.x=1", "case.kind is not a table")]:
-        with pytest.raises(cases.CaseError, match="--set") as info:
-            cases.parse_case(HYDRO, overrides=[bad])
+        with pytest.raises(casefile.CaseError, match="--set") as info:
+            casefile.parse_case(HYDRO, overrides=[bad])
         assert expected in str(info.value)
     assert "resolution.dp: Input should be greater than 0" in error_of(HYDRO, ["resolution.dp=-1"])
 
 
 def test_shipped_cases_validate_prepare_and_round_trip():
-    shipped = cases.shipped()
-    assert {"hydrostatic", "dam-break", "jet-plate", cases.DEFAULT_CASE} <= set(shipped)
+    shipped = casefile.shipped()
+    assert {"hydrostatic", "dam-break", "jet-plate", casefile.DEFAULT_CASE} <= set(shipped)
     for name, path in shipped.items():
-        case = cases.load(name)
+        case = casefile.load(name)
         assert case.case.name == name and case.case.description
-        assert tomllib.loads(path.read_text())["case"]["kind"] in verify.CASES
-        prepared = cases.prepare(case)
-        full = cases.resolved(case, prepared.settings, prepared.physics, prepared.scene.dim)
+        assert tomllib.loads(path.read_text())["case"]["kind"] in cases.CASES
+        prepared = casefile.prepare(case)
+        full = casefile.resolved(case, prepared.settings, prepared.physics, prepared.scene.dim)
         # the resolved case fills in every default and reads back to itself
         assert full.resolution.dp == prepared.settings["dp"] and full.run.device == "cpu"
         # with the physics the run uses: Physics' defaults, the case's PHYSICS, the overrides
         effective = full.to_dict()["effective_physics"]
         assert effective == tank.effective_physics(prepared.physics, prepared.scene.dim)
         assert effective["c0"] == prepared.physics.speed_of_sound and len(effective["gravity"]) == 3
-        assert cases.parse_case(cases.to_toml(full)).to_dict() == full.to_dict()
-        assert cases.prepare(full).settings == prepared.settings
-    jet = cases.prepare(cases.load("jet-plate"))
-    assert cases.resolved(cases.load("jet-plate"), jet.settings, jet.physics, 2).to_dict()["effective_physics"]["gravity"] == [0.0, 0.0, 0.0]
-    default = cases.load(None)
-    assert default.case.name == cases.DEFAULT_CASE and default.kind == "jet-plate" and default.resolution.dim == 2
-    with pytest.raises(cases.CaseError, match="no case file 'jet-plat' and no shipped case of that name — did you mean jet-plate"):
-        cases.load("jet-plat")
+        assert casefile.parse_case(casefile.to_toml(full)).to_dict() == full.to_dict()
+        assert casefile.prepare(full).settings == prepared.settings
+    jet = casefile.prepare(casefile.load("jet-plate"))
+    assert casefile.resolved(casefile.load("jet-plate"), jet.settings, jet.physics, 2).to_dict()["effective_physics"]["gravity"] == [0.0, 0.0, 0.0]
+    default = casefile.load(None)
+    assert default.case.name == casefile.DEFAULT_CASE and default.kind == "jet-plate" and default.resolution.dim == 2
+    with pytest.raises(casefile.CaseError, match="no case file 'jet-plat' and no shipped case of that name — did you mean jet-plate"):
+        casefile.load("jet-plat")
 
 
 def test_keys_come_from_the_prepare_signature(monkeypatch, tmp_path):
@@ -145,31 +145,31 @@ def test_keys_come_from_the_prepare_signature(monkeypatch, tmp_path):
         return types.SimpleNamespace(settings={"dp": dp, "device": device, "walls": walls, "dim": dim, "preset": preset, "phi": phi, "jet_speed": jet_speed})
 
     module = types.SimpleNamespace(NAME="bucket-x", DIMS=(2,), DEFAULT_DP={2: 0.01}, EXTENTS=((0.1, "bucket"),), prepare=prepare)
-    monkeypatch.setitem(verify.CASES, "bucket-x", module)
+    monkeypatch.setitem(cases.CASES, "bucket-x", module)
     base = '[case]\nkind = "bucket-x"\n'
-    case = cases.parse_case(base + '[geometry]\npreset = "double-cup"\n[motion]\nphi = 0.47\n[jet]\nspeed = 80.0\n')
+    case = casefile.parse_case(base + '[geometry]\npreset = "double-cup"\n[motion]\nphi = 0.47\n[jet]\nspeed = 80.0\n')
     assert case.keywords() == {"preset": "double-cup", "phi": 0.47, "jet_speed": 80.0}
-    assert cases.case_keys(module) == [k for k, v in cases.KEYWORDS.items() if v in inspect.signature(prepare).parameters]
-    assert "physics.alpha does not apply to case 'bucket-x'" in str(pytest.raises(cases.CaseError, cases.parse_case, base + "[physics]\nalpha = 0.1\n").value)
-    assert "it takes no Physics overrides" in str(pytest.raises(cases.CaseError, cases.parse_case, base + "[physics]\ncfl = 0.1\n").value)
+    assert casefile.case_keys(module) == [k for k, v in casefile.KEYWORDS.items() if v in inspect.signature(prepare).parameters]
+    assert "physics.alpha does not apply to case 'bucket-x'" in str(pytest.raises(casefile.CaseError, casefile.parse_case, base + "[physics]\nalpha = 0.1\n").value)
+    assert "it takes no Physics overrides" in str(pytest.raises(casefile.CaseError, casefile.parse_case, base + "[physics]\ncfl = 0.1\n").value)
     # STL paths: a missing file, a file that is no mesh, and a real mesh (relative to the case file)
     (tmp_path / "notes.stl").write_text("not a mesh")
     for stl, expected in [("missing.stl", "geometry.stl: "), ("notes.stl", "geometry.stl: ")]:
-        with pytest.raises(cases.CaseError) as info:
-            cases.parse_case(base + f'[geometry]\nstl = "{stl}"\n', base=tmp_path)
+        with pytest.raises(casefile.CaseError) as info:
+            casefile.parse_case(base + f'[geometry]\nstl = "{stl}"\n', base=tmp_path)
         assert str(info.value).startswith(expected) and ("no such file" in str(info.value) or "mesh" in str(info.value) or "triangles" in str(info.value))
     import trimesh
 
     trimesh.creation.box(extents=(10.0, 10.0, 10.0)).export(tmp_path / "part.stl")
-    case = cases.parse_case(base + '[geometry]\nstl = "part.stl"\nunits = "mm"\n', base=tmp_path)
+    case = casefile.parse_case(base + '[geometry]\nstl = "part.stl"\nunits = "mm"\n', base=tmp_path)
     assert case.keywords()["stl"] == str((tmp_path / "part.stl").resolve()) and case.keywords()["stl_units"] == "mm"
 
 
 def test_every_key_is_documented():
-    rows = cases.describe_keys()
+    rows = casefile.describe_keys()
     assert all(description for _, description in rows)
     documented = {key for key, _ in rows}
-    assert set(cases.KEYWORDS) <= documented
+    assert set(casefile.KEYWORDS) <= documented
     # units are stated where a key has one
     text = dict(rows)
     for key, unit in [("jet.speed", "[m/s]"), ("jet.diameter", "[m]"), ("resolution.dp", "[m]"), ("motion.rpm", "[1/min]"), ("motion.phi", "[-]")]:
@@ -181,9 +181,9 @@ def test_pelton_cases_lists_and_shows():
     listing = runner.invoke(app, ["cases"])
     assert listing.exit_code == 0, listing.output
     names = [line.split()[0] for line in listing.stdout.splitlines()]
-    assert names == sorted(cases.shipped()) and any("(default)" in line for line in listing.stdout.splitlines())
+    assert names == sorted(casefile.shipped()) and any("(default)" in line for line in listing.stdout.splitlines())
     shown = runner.invoke(app, ["cases", "show", "hydrostatic"])
-    assert shown.exit_code == 0 and shown.stdout == cases.shipped()["hydrostatic"].read_text()
+    assert shown.exit_code == 0 and shown.stdout == casefile.shipped()["hydrostatic"].read_text()
     missing = runner.invoke(app, ["cases", "show", "hydrostatik"])
     assert missing.exit_code == 2 and "did you mean hydrostatic" in missing.stderr and len(missing.stderr.strip().splitlines()) == 1
     keys = runner.invoke(app, ["cases", "keys"])
@@ -191,7 +191,7 @@ def test_pelton_cases_lists_and_shows():
 
 
 def test_case_modules_follow_the_protocol():
-    for module in verify.CASES.values():
+    for module in cases.CASES.values():
         parameters = inspect.signature(module.prepare).parameters
         assert list(parameters)[:4] == ["dp", "device", "walls", "dim"]
     for module in (hydrostatic, dam_break, jet_plate):

@@ -22,7 +22,7 @@ import re
 
 import numpy as np
 
-from pelton_app.verify.result import VerifyInputError
+from pelton_app.cases.result import VerifyInputError
 
 WALLS = ("adami", "dbc")
 """Wall conditions: Adami et al. (2012) and the thesis's dynamic boundary particles."""

@@ -5,7 +5,7 @@ jet, its torque and hydraulic efficiency from the flow, against the Euler turbin
 The bucket is a preset of :mod:`geometry.bucket` (the double cup by default), the jet of
 diameter d_j and speed V_j comes through a buffer-zone inlet, the runner turns at the constant
 ω = φ V_j / R of the speed ratio φ = u / V_j on the pitch radius R = D / 2 (or at a given rpm).
-Walls and scheme as in :mod:`pelton_app.verify.bucket_static` (Adami walls, free-slip for the
+Walls and scheme as in :mod:`pelton_app.cases.bucket_static` (Adami walls, free-slip for the
 artificial viscosity, pushing only); no gravity (g d_j / V_j² ~ 1e-3).
 
 * **3D**: the bucket (and in case ``runner`` the buckets before and after it, a sector of the
@@ -64,10 +64,10 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from pelton_app.verify import bucket_scene, bucket_static, tank
-from pelton_app.verify.acceptance import Acceptance, Check, finite_number, stored_warnings
-from pelton_app.verify.case import Prepared, drive, json_number
-from pelton_app.verify.result import VerifyInputError, VerifyResult
+from pelton_app.cases import bucket_scene, bucket_static, tank
+from pelton_app.cases.acceptance import Acceptance, Check, finite_number, stored_warnings
+from pelton_app.cases.case import Prepared, drive, json_number
+from pelton_app.cases.result import VerifyInputError, VerifyResult
 
 NAME = "bucket-rotating"
 JET_DIAMETER = 0.037
@@ -82,7 +82,7 @@ ALPHA = 0.1
 """Artificial viscosity coefficient [-]."""
 PHYSICS = {**bucket_scene.WALL_SETTINGS, "gravity": (0.0, 0.0, 0.0)}
 """The case's deviations from :class:`sph.Physics`' defaults: the bucket walls
-(:data:`pelton_app.verify.bucket_scene.WALL_SETTINGS`) and no gravity (Euler's turbine
+(:data:`pelton_app.cases.bucket_scene.WALL_SETTINGS`) and no gravity (Euler's turbine
 equation, the reference, takes none)."""
 OUTPUT_DT = 5e-4
 """Write interval [s]."""
@@ -102,7 +102,7 @@ the second half being the window."""
 FREE_JET = 3.0
 """2D: the control volume's top lies this many d_j above the splitter tip, the inlet one d_j
 higher [-]: the axis pressure of a plane jet striking a wall decays slowly upstream (0.31 p_s at
-1.2 d_j, 0.02 p_s at 2.2 d_j, 0.002 p_s at 3 d_j, :mod:`pelton_app.verify.jet_plate`), and the
+1.2 d_j, 0.02 p_s at 2.2 d_j, 0.002 p_s at 3 d_j, :mod:`pelton_app.cases.jet_plate`), and the
 momentum balance holds only where the water it lets in flies freely, at zero pressure (with the
 top at 0.7 d_j the two torques differed by 25 %)."""
 CV_MARGIN = 2.0
@@ -319,7 +319,7 @@ def run(dp=None, device="cpu", walls="adami", dim=None, **options):
 
 
 def jet_profile(profile, jet_speed, jet_diameter):
-    """Uniform V_j, or Klemetsen's measured shape (:func:`pelton_app.verify.bucket_static.jet_profile`) on a jet of this diameter."""
+    """Uniform V_j, or Klemetsen's measured shape (:func:`pelton_app.cases.bucket_static.jet_profile`) on a jet of this diameter."""
     from sph import Profile
 
     shape = bucket_static.jet_profile(profile, jet_speed)
@@ -627,7 +627,7 @@ def checks(result, settings):
 
     Returns
     -------
-    list of pelton_app.verify.acceptance.Check
+    list of pelton_app.cases.acceptance.Check
     """
     phi = float(result["phi"])
     eta = finite_number(result.get("efficiency"))

@@ -1,7 +1,7 @@
 r"""Verification case ``runner``: the efficiency curve of a runner sector against Euler theory.
 
 One operating point (``prepare``, what ``pelton simulate`` runs) is a sector of the runner under
-the jet (:mod:`pelton_app.verify.bucket_rotating`): in 3D :data:`SECTOR` buckets one after the
+the jet (:mod:`pelton_app.cases.bucket_rotating`): in 3D :data:`SECTOR` buckets one after the
 other at the runner's spacing, the middle one cut off by its neighbours as in the whole runner,
 its passage integral giving the runner's mean torque; in 2D the moving bucket section, whose
 flow stands for the whole runner's (all the jet's water is caught at the same specific work).
@@ -30,8 +30,8 @@ import math
 
 import numpy as np
 
-from pelton_app.verify import bucket_rotating
-from pelton_app.verify.result import VerifyInputError, VerifyResult
+from pelton_app.cases import bucket_rotating
+from pelton_app.cases.result import VerifyInputError, VerifyResult
 
 NAME = "runner"
 SECTOR = 3
@@ -46,6 +46,8 @@ DEFAULT_DP = bucket_rotating.DEFAULT_DP
 DP_SERIES = bucket_rotating.DP_SERIES
 EXTENTS = ()
 COLUMNS = bucket_rotating.COLUMNS
+PHYSICS = bucket_rotating.PHYSICS
+"""Its deviations from :class:`sph.Physics`' defaults: those of the ``bucket-rotating`` runs it is made of."""
 METRIC = "relative difference of the SPH peak efficiency from Euler's peak 2 (1 - cos beta) phi (1 - phi) with the measured relative outflow angle"
 REFERENCE = "Euler turbine equation, eq. 3.1.6 of Furnes (2013), NTNU MSc thesis; the thesis proposed this case (§9.4.1)"
 SUMMARY = "efficiency against phi of a runner sector (3D) or moving bucket section (2D) against Euler theory; two torque estimates"
@@ -55,7 +57,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, preset="double-cu
             jet_speed=bucket_rotating.JET_SPEED, jet_diameter=bucket_rotating.JET_DIAMETER, pitch_ratio=bucket_rotating.PITCH_RATIO,
             n_buckets=None, sector=SECTOR, profile="uniform", alpha=bucket_rotating.ALPHA, c0_factor=None,
             t_end=None, symmetry_plane=False, physics=None):
-    """One operating point of the runner sector (see :func:`pelton_app.verify.bucket_rotating.prepare`)."""
+    """One operating point of the runner sector (see :func:`pelton_app.cases.bucket_rotating.prepare`)."""
     return bucket_rotating.prepare(dp, device, walls, dim, preset=preset, bucket=bucket, phi=phi, rpm=rpm, jet_speed=jet_speed, jet_diameter=jet_diameter,
                                    pitch_ratio=pitch_ratio, n_buckets=n_buckets, sector=sector, profile=profile, alpha=alpha,
                                    c0_factor=c0_factor, t_end=t_end, symmetry_plane=symmetry_plane, physics=physics, name=NAME)
@@ -99,7 +101,7 @@ def run(dp=None, device="cpu", walls="adami", dim=None, *, phis=PHIS, **options)
         ``torque_balance_difference`` (largest over the sweep), ``points`` (one row per φ) and
         the efficiency curve.
     """
-    from pelton_app.verify.case import drive
+    from pelton_app.cases.case import drive
 
     phis = sorted(float(p) for p in phis)
     if len(phis) < 3:
