@@ -1,4 +1,4 @@
-r"""Verification case ``bucket-rotating``: buckets on the pitch circle under a jet; torque and efficiency.
+r"""Case ``bucket-rotating``: buckets on the pitch circle under a jet; torque and efficiency.
 
 What the founding thesis proposed and did not do (§9.4.1): a bucket in circular motion under a
 jet, its torque and hydraulic efficiency from the flow, against the Euler turbine equation.

@@ -1,4 +1,4 @@
-r"""Verification case ``bucket-static``: the jet in Klemetsen's static bucket (thesis ch. 6).
+r"""Case ``bucket-static``: the jet in Klemetsen's static bucket (thesis ch. 6).
 
 The rig of Klemetsen (2010) that Furnes (2013) simulated with DualSPHysics: a jet of
 d_j = 37 mm at U0 = 20 m/s into a static bucket of three cylinder shapes

@@ -1,4 +1,4 @@
-r"""Verification case ``dam-break``: collapse of a water column on a dry floor, 2D.
+r"""Case ``dam-break``: collapse of a water column on a dry floor, 2D.
 
 The experiment of Martin & Moyce (1952): a column of water of width a = 2.25 in (57.15 mm) and
 height 2a stands against the back wall of a tank and is released at t = 0. The front of the surge

@@ -1,4 +1,4 @@
-r"""Verification case ``hydrostatic``: water at rest in a tank, 2D and 3D.
+r"""Case ``hydrostatic``: water at rest in a tank, 2D and 3D.
 
 A tank of width 0.4 m (0.4 m x 0.4 m in 3D) holds water 0.4 m deep, started at hydrostatic
 density and left to settle for 1 s (about 17 acoustic periods 4H/c0, with c0 = 10 sqrt(2 g H)

@@ -1,4 +1,4 @@
-r"""Verification case ``jet-plate``: a water jet impinging normally on a flat plate (2D, 3D).
+r"""Case ``jet-plate``: a water jet impinging normally on a flat plate (2D, 3D).
 
 The case of chapter 5 of the founding thesis (Furnes 2013, table 5.3.1): a jet of speed
 U0 = 40 m/s and diameter d = 0.2 m, rho0 = 1000 kg/m^3, no gravity, whose front starts at the

@@ -1,4 +1,4 @@
-r"""Verification case ``runner``: the efficiency curve of a runner sector against Euler theory.
+r"""Case ``runner``: the efficiency curve of a runner sector against Euler theory.
 
 One operating point (``prepare``, what ``pelton simulate`` runs) is a sector of the runner under
 the jet (:mod:`pelton_app.cases.bucket_rotating`): in 3D :data:`SECTOR` buckets one after the

@@ -1,7 +1,14 @@
-r"""The rectangular tank the verification cases run in, and the checks of their inputs.
+r"""What the cases share: the rectangular tank, the checks of their inputs, and a run's physics.
 
-Both cases put water into an open tank whose inner faces bound the region ``[0, L] x [0, T]``
-(2D, x-y plane, gravity along -y) or ``[0, L] x [0, W] x [0, T]`` (3D, gravity along -z). The
+**Physics.** :class:`sph.Physics` is the one source of the scheme's defaults
+(:func:`physics_default`); a run's effective physics is those defaults, the case's options
+(walls, c0 = ``c0_factor`` u_max, alpha), the case's ``PHYSICS`` deviations and the user's
+``physics`` overrides, in that order (:func:`physics`), and is recorded as data
+(:func:`effective_physics`). Geometry, buffers and probes take h, c0 and rho0 from it.
+
+**The tank.** The tank cases put water into an open tank whose inner faces bound the region
+``[0, L] x [0, T]`` (2D, x-y plane, gravity along -y) or ``[0, L] x [0, W] x [0, T]`` (3D,
+gravity along -z). The
 wall is ``ceil(2 h / dp)`` particle layers thick, so that the kernel support of a fluid particle
 touching the wall lies entirely inside the wall, and the wall surface lies half a spacing
 beyond the first layer of boundary particles (:func:`geometry.particles.boundary_particles_box`).
