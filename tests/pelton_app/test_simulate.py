@@ -99,6 +99,10 @@ def test_default_case_at_a_tiny_size_writes_the_run_directory(tmp_path):
     resolved = tomllib.loads((out / "case.toml").read_text())
     assert resolved["resolution"] == {"dp": 0.05, "dim": 2} and resolved["run"]["t_end"] == 20.5 and resolved["physics"]["alpha"] == jet_plate.ALPHA
     assert resolved == summary["settings"]
+    # with the physics the run used: Physics' defaults under the case's PHYSICS (no gravity)
+    effective = resolved["effective_physics"]
+    assert effective["gravity"] == [0.0, 0.0, 0.0] and effective["h_over_dp"] == 1.7 and effective["viscosity"]["alpha"] == jet_plate.ALPHA
+    assert effective["c0"] == effective["c0_factor"] * jet_plate.SPEED
     # the time series: t_s first, the case's columns, then the run's
     instants = len(write_instants(20.5, 0.5))
     rows = (out / "timeseries.csv").read_text().splitlines()
