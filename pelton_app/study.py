@@ -4,12 +4,12 @@ A sweep file (TOML) names a verification case, its fixed settings and the parame
 
     [study]
     name = "smoke"                    # names the output directory
-    case = "hydrostatic"              # a case of pelton_app.verify.CASES
+    case = "hydrostatic"              # a case of pelton_app.cases.CASES
     description = "..."               # optional
     group = "walls"                   # optional: the parameter that colours the plot
     t_end = 0.05                      # any other key is a setting of every run that does not
     physics.shepard_every = 0         # sweep it; physics.* override the case's Physics settings
-                                      # (pelton_app.verify.tank.physics_overrides)
+                                      # (pelton_app.cases.tank.physics_overrides)
 
     [sweep]                           # lists of values; their cartesian product is run
     walls = ["adami", "dbc"]
@@ -245,8 +245,8 @@ def _values(values, where):
 
 def _check_settings(module, case, settings):
     """Refuse settings the case's ``run`` does not take; check physics overrides where it takes them."""
-    from pelton_app.verify import tank
-    from pelton_app.verify.result import VerifyInputError
+    from pelton_app.cases import tank
+    from pelton_app.cases.result import VerifyInputError
 
     parameters = inspect.signature(module.run).parameters
     open_ended = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in parameters.values())
@@ -285,7 +285,7 @@ def parse_sweep(data, source="sweep file"):
         For a missing or unknown table or key, an unknown case or setting, a value that is not a
         list where a list is needed, or zipped lists of unequal length; the message names the key.
     """
-    from pelton_app.verify import CASES
+    from pelton_app.cases import CASES
 
     unknown = set(data) - {"study", "sweep"}
     if unknown:
@@ -406,7 +406,7 @@ def execute_run(case, options, device):
     import warp as wp
 
     wp.config.log_level = wp.LOG_WARNING
-    from pelton_app.verify import get_case
+    from pelton_app.cases import get_case
 
     start = time.perf_counter()
     record = {"worker": f"{socket.gethostname()}:{os.getpid()}"}
@@ -582,7 +582,7 @@ def table_rows(sweep, records):
     Settings are columns under their dotted names; scalar extras of the case (``scatter``,
     ``max_speed_m_s`` ...) follow; lists and tables among the extras are left out.
     """
-    from pelton_app.verify.result import CONTRACT_KEYS
+    from pelton_app.cases.result import CONTRACT_KEYS
 
     rows = []
     for run in sweep.runs:
@@ -632,27 +632,18 @@ def plot_error_vs_wall(sweep, rows, path):
     path : path-like
         PNG file to write.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from reports.charts import error_against_run_time
 
     group = sweep.group or (sweep.swept[0] if sweep.swept else None)
     ok = [r for r in rows if r["status"] == "ok" and _positive(r["error"]) and _positive(r["wall_s"])]
-    fig, ax = plt.subplots(figsize=(6.4, 4.4), layout="constrained")
     labels = sorted({str(r.get(group)) for r in ok}) if group else [None]
+    series = []
     for label in labels:
         points = [r for r in ok if group is None or str(r.get(group)) == label]
-        ax.loglog([r["wall_s"] for r in points], [r["error"] for r in points], "o", label=f"{group} = {label}" if group else None)
-    if group and ok:
-        ax.legend(fontsize="small")
+        series.append({"label": f"{group} = {label}" if group else None, "run_time_s": [r["wall_s"] for r in points], "error": [r["error"] for r in points]})
     failed = sum(r["status"] != "ok" for r in rows)
-    ax.set_title(f"{sweep.name}: {sweep.case}, {len(ok)} runs" + (f" ({failed} failed, not shown)" if failed else ""), fontsize="medium")
-    ax.set_xlabel("run time (solver wall clock) [s]")
-    ax.set_ylabel("error [-]")
-    ax.grid(True, which="both", alpha=0.3)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    title = f"{sweep.name}: {sweep.case}, {len(ok)} runs" + (f" ({failed} failed, not shown)" if failed else "")
+    error_against_run_time(series, title, path, legend=bool(group and ok))
 
 
 def _positive(value):

@@ -2,14 +2,13 @@
 cores), its reference profiles, and its inputs."""
 
 import json
-import math
 
 import numpy as np
 import pytest
 
-from pelton_app import verify
-from pelton_app.verify import jet_plate
-from pelton_app.verify.result import CONTRACT_KEYS, VerifyInputError
+from pelton_app import cases
+from pelton_app.cases import jet_plate, tank
+from pelton_app.cases.result import CONTRACT_KEYS, VerifyInputError
 
 
 @pytest.fixture(scope="module")
@@ -19,7 +18,7 @@ def coarse_2d():
 
 
 def test_registered_and_json_ready(coarse_2d):
-    assert verify.get_case("jet-plate") is jet_plate
+    assert cases.get_case("jet-plate") is jet_plate
     assert list(coarse_2d)[: len(CONTRACT_KEYS)] == list(CONTRACT_KEYS)
     assert json.loads(json.dumps(coarse_2d)) == coarse_2d
     assert (coarse_2d["dim"], coarse_2d["walls"], coarse_2d["d_over_dp"]) == (2, "adami", 10)
@@ -66,23 +65,8 @@ def test_time_series_and_profile(coarse_2d):
     assert np.all(np.diff(measured) < 0.0)
 
 
-def test_free_streamline_profile_of_the_plane_jet():
-    # x / d = (2 / pi)(artanh q + arctan q), P / P_s = 1 - q^2, checked at chosen speeds q
-    q = np.array([0.0, 0.3, 0.72, 0.99])
-    x = (2.0 / math.pi) * (np.arctanh(q) + np.arctan(q))
-    assert jet_plate.reference_profile(x, 2) == pytest.approx(1.0 - q**2, abs=1e-12)
-    # on a plate 2d wide (|x| <= d) the plane jet would leave 0.46 p_s at the edge and carry
-    # (4 / pi) arctan(q_edge) = 0.81 of the momentum flux: why the 2D plate is 6d wide
-    assert jet_plate.reference_profile(1.0, 2) == pytest.approx(0.461, abs=0.001)
-    q_edge = math.sqrt(1.0 - jet_plate.reference_profile(1.0, 2))
-    assert 4.0 / math.pi * math.atan(q_edge) == pytest.approx(0.806, abs=0.001)
-    assert jet_plate.reference_profile(3.0, 2) < 0.002
-    # on the axis (the same formula): 0.31 p_s at the 1.2 d of an inlet too close to the plate
-    assert jet_plate.reference_profile(1.2, 2) == pytest.approx(0.309, abs=0.001)
-
-
 def test_scene_of_the_thesis_3d_setup():
-    scene, inlet, plate = jet_plate.jet_scene(3, jet_plate.DIAMETER / 10, 1e-3)
+    scene, inlet, plate = jet_plate.jet_scene(3, jet_plate.DIAMETER / 10, 1e-3, jet_plate.SPEED, tank.physics_default("h_over_dp"))
     z = scene.fluid_positions[:, 2]
     # the front at the gap L, the column 2d long up to the inlet plane (thesis: z = 0.05-0.45 m
     # over a plate top at 0.01 m)

@@ -1,4 +1,4 @@
-r"""Verification case ``jet-plate``: a water jet impinging normally on a flat plate (2D, 3D).
+r"""Case ``jet-plate``: a water jet impinging normally on a flat plate (2D, 3D).
 
 The case of chapter 5 of the founding thesis (Furnes 2013, table 5.3.1): a jet of speed
 U0 = 40 m/s and diameter d = 0.2 m, rho0 = 1000 kg/m^3, no gravity, whose front starts at the
@@ -11,7 +11,8 @@ tU/L = 1.
 * **3D**: the thesis set-up, a round jet on a plate of 0.4 m x 0.4 m (2d x 2d), the inlet plane
   at 2d + L above the plate (the top of the thesis's cylinder).
 * **2D**: a slot jet of width d on a plate 6d wide, the inlet plane at 3d + L above the plate.
-  The slot needs the longer column and the wider plate: by the free-streamline solution below,
+  The slot needs the longer column and the wider plate: by the free-streamline solution
+  (:mod:`analysis.impingement`),
   the axis pressure of a plane jet decays slowly upstream of the plate (0.31 p_s at 1.2 d,
   0.02 p_s at 2.2 d, 0.002 p_s at 3 d), and an inlet that imposes U0 and zero pressure at a
   plane where the jet should already have slowed down raises the stagnation pressure above
@@ -30,7 +31,7 @@ Outputs (all at the write instants, every :data:`OUTPUT_DT` L/U0 as in the thesi
   a probe on the axis :data:`PROBE_HEIGHT` spacings above the plate surface: the kernel
   interpolation of the fluid pressure with the linear moving-least-squares correction and a
   Shepard completeness check (:func:`analysis.probes.interpolate`; an empty probe, before the
-  jet arrives or while the water rebounds, reads NaN and is left out). By the solution below,
+  jet arrives or while the water rebounds, reads NaN and is left out). By that solution,
   the exact pressure there is 1 - 0.6 % (d/dp = 10) to 1 - 0.04 % (d/dp = 40) of p_s. The pressure
   of the plate's surface-layer particles next to the axis (Adami walls: extrapolated from the
   fluid, half a spacing below the surface; DBC: their own equation of state) is reported
@@ -43,31 +44,18 @@ Outputs (all at the write instants, every :data:`OUTPUT_DT` L/U0 as in the thesi
   included, reported as ``thesis_window_error``), and ``scatter``, the standard deviation of
   p_s over the same window relative to 1/2 rho U0^2;
 * the **wall pressure profile** P_w/P_s against r/d (x/d in 2D), the surface-layer wall pressure
-  averaged over the window, against the reference :func:`reference_profile`;
+  averaged over the window, against the reference :func:`analysis.impingement.wall_pressure_profile`;
 * the **force** on the plate, averaged over the window, against the momentum flux rho Q U0;
 * **penetration**: fluid particles below the plate surface (within its extent) at tU/L = 2, the
   thesis's count.
 
-The reference profiles. In 2D the exact one: the free-streamline (hodograph) solution of an
-inviscid plane jet of width d striking an infinite plate. With :math:`\omega = (u - iv)/U_0`,
-the complex potential :math:`w = (U_0 d / \pi) \ln[(1 - \omega^2) / (1 + \omega^2)]` maps the
-quarter disc of the hodograph onto the half flow (wall, axis and free surface are streamlines),
-and :math:`dz = dw / (U_0 \omega)` gives along the wall, with q = u/U0,
+The reference profiles are the free-streamline solution of the plane jet (2D) and the
+momentum-balanced Gaussian of Beltaos & Rajaratnam's form (3D),
+:func:`analysis.impingement.wall_pressure_profile`.
 
-.. math:: \frac{x}{d} = \frac{2}{\pi}\left(\operatorname{artanh} q + \arctan q\right),
-          \qquad \frac{P_w}{P_s} = 1 - q^2,
-
-whose integral is exactly rho U0^2 d (Milne-Thomson 1968, ch. XI; Gurevich 1965). In 3D,
-where the axisymmetric problem has no closed form, the Gaussian form of the impingement-region
-wall pressure that Beltaos & Rajaratnam (1974, 1977) fitted to their measurements,
-:math:`P_w/P_s = \exp(-k (r/d)^2)`, with k = 2 set here by the momentum balance
-:math:`\int P_w 2\pi r\,dr = \rho U_0^2 \pi d^2/4` (their fitted widths are for turbulent jets at
-a nozzle distance of several d, not for this short laminar-core jet; the paper itself was not
-at hand, so only the form is taken from it).
-
-Scheme: Wendland kernel, h = 1.7 dp, c0 = :data:`C0_FACTOR` U0, artificial viscosity
-:data:`ALPHA`, delta-SPH of Fourtakas et al. (2019) with delta = 0.1, CFL 0.2
-(:func:`pelton_app.verify.tank.physics`), Adami or DBC walls.
+Scheme: :class:`sph.Physics`' defaults (:func:`pelton_app.cases.tank.physics`) with
+c0 = ``c0_factor`` U0 (the default 10; the thesis found c0/U0 between 5 and 10 best), artificial
+viscosity :data:`ALPHA`, Adami or DBC walls, and no gravity (:data:`PHYSICS`).
 
 References
 ----------
@@ -85,9 +73,10 @@ import math
 
 import numpy as np
 
-from pelton_app.verify import tank
-from pelton_app.verify.case import Prepared, check_number, curve, curve_series, drive, json_number
-from pelton_app.verify.result import VerifyInputError, VerifyResult
+from pelton_app.cases import tank
+from pelton_app.cases.acceptance import Acceptance, Check, count_zero, finite_number
+from pelton_app.cases.case import Prepared, check_number, curve, curve_series, drive, json_number
+from pelton_app.cases.result import VerifyInputError, VerifyResult
 
 NAME = "jet-plate"
 SPEED = 40.0
@@ -116,10 +105,11 @@ PROBE_HEIGHT = 1.0
 PENETRATION_TIME = 2.0
 """tU/L at which fluid particles below the plate surface are counted [-]."""
 ALPHA = 0.1
-"""Artificial viscosity coefficient [-] (as in the DualSPHysics 5.4 runs of peer-figures.md); it
+"""Artificial viscosity coefficient [-] (the value of the DualSPHysics 5.4 comparison runs); it
 also damps the acoustic ringing that the impact leaves in the weakly compressible jet."""
-C0_FACTOR = 10.0
-"""Speed of sound over U0 [-] (the thesis found c0/U0 between 5 and 10 best)."""
+PHYSICS = {"gravity": (0.0, 0.0, 0.0)}
+"""The case's deviations from :class:`sph.Physics`' defaults: no gravity (the thesis's set-up;
+Bernoulli's p_s = rho U0^2 / 2 and the momentum flux rho Q U0 assume none)."""
 PROFILE_BINS = 12
 """Bins of the wall pressure profile over 0 <= r/d < 1.2 (0 <= r/d < 1 in 3D) [-]."""
 EXTENTS = ((DIAMETER, "jet diameter"),)
@@ -139,9 +129,9 @@ SUMMARY = "jet on a flat plate (2D slot, 3D round jet): stagnation pressure, wal
 NEAR_WALL_TOLERANCE = 0.25
 """Largest difference between the window-mean pressure of the plate's surface particles next to
 the axis and of the fluid probe a spacing above them, in p_s [-]. The pressure is continuous at
-a wall: with Adami walls the two agree within 1-3 % (README); DBC walls, whose particles repel
-the water across a gap of about h, read 4-25 p_s in the wall and 0.3 p_s (or nothing) in the
-gap, and their stagnation pressure is then not an answer."""
+a wall, and Adami walls, extrapolated from the fluid, keep it so to a few per cent; DBC walls,
+whose particles repel the water across a gap of about h, read several p_s in the wall and a
+fraction of p_s (or nothing) in the gap, and their stagnation pressure is then not an answer."""
 
 
 def near_wall_warnings(probe_mean, wall_mean):
@@ -209,9 +199,8 @@ def penetration_warnings(most, deepest_dp, when_tU_L):
     The thesis counted DBC's leaks through the plate at tU/L = 2 (``penetrating``). A finer
     Adami run leaks nothing but can have a few particles pushed past the surface, into the
     outer half-spacing of the plate's first particle layer, by the impact's water hammer
-    (ρ U0 c0), and expelled again (3D, d/dp = 40, CPU: up to 104 of 119 k fluid particles from
-    tU/L = 1.6 to 2.3, at most 0.495 dp deep, none from 2.4 on): the run is not silently wrong,
-    but the user is told.
+    (ρ U0 c0), and expelled again as the impact passes: the run is not silently wrong, but the
+    user is told.
 
     Parameters
     ----------
@@ -234,46 +223,6 @@ def penetration_warnings(most, deepest_dp, when_tU_L):
     where = "past the plate's first particle layer (a leak)" if deepest_dp > 0.5 else "inside the outer half-spacing of the plate's first particle layer"
     return [f"fluid below the plate surface: {most} particles at tU/L = {when_tU_L:.2g}, up to {deepest_dp:.3g} dp deep, {where}: "
             "the wall is not a hard one under the impact"]
-
-
-def reference_profile(r_over_d, dim):
-    """Wall pressure P_w / P_s of a jet normal to an infinite plate (see the module docstring).
-
-    Parameters
-    ----------
-    r_over_d : array_like
-        Distance from the axis over the jet diameter (slot width in 2D) [-].
-    dim : {2, 3}
-        2: exact free-streamline solution of the plane jet; 3: the Gaussian of Beltaos &
-        Rajaratnam's form with the width set by the momentum balance, exp(-2 (r/d)^2).
-
-    Returns
-    -------
-    numpy.ndarray
-        P_w / P_s [-].
-
-    Examples
-    --------
-    Both integrate to the momentum flux, rho U0^2 d (2D) and rho U0^2 pi d^2 / 4 (3D), in units
-    of P_s d = rho U0^2 d / 2 and P_s d^2:
-
-    >>> x = np.linspace(0.0, 12.0, 240001)
-    >>> round(float(2.0 * np.trapezoid(reference_profile(x, 2), x)), 3)
-    2.0
-    >>> round(float(np.trapezoid(2.0 * np.pi * x * reference_profile(x, 3), x) / (np.pi / 2.0)), 6)
-    1.0
-    """
-    x = np.abs(np.asarray(r_over_d, dtype=float))
-    if dim == 3:
-        return np.exp(-2.0 * x**2)
-    # invert x = (2/pi)(artanh q + arctan q) for q in [0, 1) by bisection (monotone in q)
-    lo, hi = np.zeros_like(x), np.ones_like(x)
-    for _ in range(60):
-        q = 0.5 * (lo + hi)
-        below = (2.0 / math.pi) * (np.arctanh(np.minimum(q, 1.0 - 1e-16)) + np.arctan(q)) < x
-        lo, hi = np.where(below, q, lo), np.where(below, hi, q)
-    q = 0.5 * (lo + hi)
-    return 1.0 - q**2
 
 
 def plate_particles(dim, dp, width, layers):
@@ -307,7 +256,7 @@ def plate_particles(dim, dp, width, layers):
     return positions, normals
 
 
-def jet_scene(dim, dp, duration, speed=SPEED):
+def jet_scene(dim, dp, duration, speed, h_over_dp):
     """The scene of the case: the pre-filled jet column, its inlet and the plate.
 
     Parameters
@@ -318,8 +267,11 @@ def jet_scene(dim, dp, duration, speed=SPEED):
         Particle spacing [m].
     duration : float
         Time the inlet runs [s].
-    speed : float, optional
+    speed : float
         Jet speed U0 [m/s].
+    h_over_dp : float
+        Smoothing length over spacing of the run's physics [-]: the plate's layers cover the
+        kernel support, and the inlet's buffer fits in the domain.
 
     Returns
     -------
@@ -338,7 +290,7 @@ def jet_scene(dim, dp, duration, speed=SPEED):
     from sph.inlets import inlet_buffer
 
     d, L, U = DIAMETER, GAP, speed
-    layers = tank.wall_layers()
+    layers = tank.wall_layers(h_over_dp)
     up = np.zeros(dim)
     up[-1] = 1.0
     inlet_height = L + COLUMN[dim]
@@ -354,7 +306,7 @@ def jet_scene(dim, dp, duration, speed=SPEED):
     beyond = np.any(np.abs(wide[:, :-1]) > 0.5 * PLATE_WIDTH[dim], axis=1)
     half = 0.5 * PLATE_WIDTH[dim] + (2 * layers + 2) * dp
     # the inlet's buffer: ceil(2h / dp) + 1 layers above its plane (sph.Solver), and a margin
-    buffer_top = inlet_height + (math.ceil(2.0 * tank.H_OVER_DP) + 4) * dp
+    buffer_top = inlet_height + tank.buffer_layers(h_over_dp) * dp
     lo = np.concatenate([np.full(dim - 1, -half), [-(layers + 2) * dp]])
     hi = np.concatenate([np.full(dim - 1, half), [buffer_top]])
     scene = Scene(dim=dim, dp=dp, domain_lo=tuple(lo), domain_hi=tuple(hi))
@@ -385,8 +337,8 @@ holds the array ``surface_p_Ps``: the pressure of every surface-layer plate part
 U0^2, for the window-mean wall pressure profile."""
 
 
-def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_factor=C0_FACTOR, t_end=T_END, physics=None, jet_speed=SPEED, output_every=OUTPUT_DT):
-    """Check the inputs and build the jet on the plate (:mod:`pelton_app.verify.case` protocol).
+def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_factor=None, t_end=T_END, physics=None, jet_speed=SPEED, output_every=OUTPUT_DT):
+    """Check the inputs and build the jet on the plate (:mod:`pelton_app.cases.case` protocol).
 
     Parameters
     ----------
@@ -402,13 +354,13 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
     alpha : float, optional
         Artificial viscosity coefficient [-].
     c0_factor : float, optional
-        Speed of sound over U0 [-].
+        Speed of sound over U0 [-]; :class:`sph.Physics`' ``c0_factor`` if None.
     t_end : float, optional
         Simulated time in units of L/U0 [-]; it must pass the start of :data:`WINDOW` (a run
         that ends before the end of the window takes the part of it that it reaches).
     physics : dict, optional
         Overrides of the scheme's settings, e.g. ``{"shepard_every": 50, "dbc_steps": 100,
-        "density_diffusion": False}`` (:func:`pelton_app.verify.tank.physics_overrides`).
+        "density_diffusion": False}`` (:func:`pelton_app.cases.tank.physics_overrides`).
     jet_speed : float, optional
         Jet speed U0 [m/s] (the thesis's 40 m/s by default); c0 = ``c0_factor`` U0 and every
         time is in units of L/U0.
@@ -426,6 +378,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
         For an unusable dp, dim, wall condition, device, alpha, c0_factor, jet speed, output
         interval or a t_end before the window.
     """
+    from analysis.impingement import wall_pressure_profile
     from analysis.noise import velocity_noise
     from analysis.probes import interpolate
     from sph.inlets import volume_flow
@@ -440,13 +393,13 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
     if t_end < WINDOW[0] + output_every:
         raise VerifyInputError(f"t_end = {t_end} L/U0 ends before the window tU/L = {WINDOW[0]:g}-{WINDOW[1]:g} starts")
 
-    d, L, rho0 = DIAMETER, GAP, tank.RHO0
+    scheme = tank.physics(walls, U, c0_factor, alpha, PHYSICS, overrides)
+    d, L, rho0 = DIAMETER, GAP, scheme.rho0
     time_unit = L / U
-    scene, inlet, plate = jet_scene(dim, dp, t_end * time_unit, U)
-    c0 = c0_factor * U
-    scheme = tank.physics(walls, c0, alpha, overrides).replace(gravity=(0.0, 0.0, 0.0))
+    scene, inlet, plate = jet_scene(dim, dp, t_end * time_unit, U, scheme.h_over_dp)
+    c0 = scheme.speed_of_sound
 
-    h = tank.H_OVER_DP * dp
+    h = scheme.h_over_dp * dp
     probe_point = np.zeros(dim)
     probe_point[-1] = PROBE_HEIGHT * dp
     radius = np.linalg.norm(plate[:, :-1], axis=1)
@@ -489,7 +442,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
         which = np.digitize(radius[surface] / d, edges) - 1
         mean_surface = surface_p[window].mean(axis=0) if window.any() else np.full(int(surface.sum()), np.nan)
         binned = [json_number(mean_surface[which == k].mean()) if np.any(which == k) else None for k in range(PROFILE_BINS)]
-        reference = reference_profile(centres, dim)
+        reference = wall_pressure_profile(centres, dim)
 
         momentum = rho0 * volume_flow(inlet.profile, d, dim) * U
         force = -solver.body_loads().mean_force("plate", WINDOW[0] * time_unit, WINDOW[1] * time_unit)[dim - 1]
@@ -554,7 +507,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
     return Prepared(NAME, scene, scheme, t_end * time_unit, output_every * time_unit, sample, summarise, settings)
 
 
-def run(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_factor=C0_FACTOR, t_end=T_END, physics=None, jet_speed=SPEED):
+def run(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_factor=None, t_end=T_END, physics=None, jet_speed=SPEED):
     """Run the jet on the plate and compare its stagnation pressure with Bernoulli.
 
     Parameters
@@ -607,3 +560,89 @@ def _deviation(ratios):
     if len(r) == 0:
         return math.nan, math.nan, math.nan, math.nan
     return float(np.mean(np.abs(r - 1.0))), float(np.std(r)), float(np.mean(r)), float(np.median(r))
+
+
+ERROR_TOLERANCE = 0.15
+r"""Largest acceptable error (mean deviation of the stagnation pressure from Bernoulli) [-]: the
+thesis's best DualSPHysics v2 run reached 0.085 and DualSPHysics 5.4 0.08-0.11 at d/dp = 20
+(Furnes 2013, ch. 5); an answer further than 15 % from Bernoulli is not one an engineer could use."""
+FORCE_TOLERANCE = 0.10
+"""Largest relative deviation of the window-mean plate force from the momentum flux rho Q U0 [-]:
+a jet turned through 90 degrees delivers exactly rho Q U0."""
+PRESSURE_MARGIN = 2.0
+"""Allowed overshoot of the water hammer p_h on the axis [-] (:func:`checks`)."""
+
+
+def checks(result, settings):
+    r"""Checks of a finished ``jet-plate`` run, beyond its error (:data:`ERROR_TOLERANCE`).
+
+    * ``force``: the window-mean plate force within :data:`FORCE_TOLERANCE` of rho Q U0;
+    * ``mass``: fluid created by the inlet, (fluid at the end + removed - fluid at the start)
+      particle masses, against rho0 Q t_end, within one lattice layer of the cross-section
+      (the inlet creates whole layers); particles that vanish uncounted or an inlet that stops
+      delivering show up here;
+    * ``pressure``: the probe and axis-wall pressures at every write instant within
+      :data:`PRESSURE_MARGIN` p_h, where p_h is the water hammer of the jet's flat front on a
+      rigid plate for the Tait fluid (:func:`analysis.impingement.tait_water_hammer`;
+      Joukowsky's rho0 c0 U0 for c0 >> U0): the contact is one-dimensional until relief
+      arrives from the jet's edges, which only lowers the pressure, so nothing in the flow can
+      compress the water further, nor stretch it further on the rebound from the free surface
+      (which inverts the wave). The discrete impact of a lattice front overshoots p_h (an
+      artificial viscosity alpha = 0.1 is far below the alpha ~ 1 that captures a shock without
+      ringing); the check flags a pressure beyond twice the physical bound, the "p >> rho c0 U"
+      of a non-physical run;
+    * ``penetration``: no fluid particle below the plate surface at tU/L = 2 (the thesis's
+      count; the engine's health check stops a run only for fluid a spacing deep in a wall).
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`run` returned (``VerifyResult.to_dict``).
+    settings : dict
+        The run's settings (``t_end``, ``jet_speed``, ``physics.gamma`` where set).
+
+    Returns
+    -------
+    list of pelton_app.cases.acceptance.Check
+    """
+    from analysis.impingement import tait_water_hammer
+    from sph.inlets import volume_flow
+
+    out = []
+    force = finite_number(result.get("force_ratio"))
+    out.append(Check("force", force, "within 10 % of 1", force is not None and abs(force - 1.0) <= FORCE_TOLERANCE, "window-mean plate force / rho Q U0 [-]"))
+
+    dim, dp = int(result["dim"]), float(result["dp"])
+    speed = float(settings.get("jet_speed", SPEED))
+    duration = float(settings.get("t_end", T_END)) * GAP / speed
+    scene, inlet, _ = jet_scene(dim, dp, duration, speed, float(tank.run_physics_setting(settings, "h_over_dp")))
+    rho0 = float(tank.run_physics_setting(settings, "rho0"))
+    site_mass = rho0 * float(scene.fluid_volumes[0])
+    created = (int(result["fluid_particles"]) + int(result["removed"]) - scene.n_fluid) * site_mass
+    inflow = rho0 * volume_flow(inlet.profile, inlet.diameter, dim) * duration
+    layer = rho0 * volume_flow(inlet.profile, inlet.diameter, dim) * dp / max(inlet.profile.v)
+    imbalance = float((created - inflow) / inflow)
+    out.append(Check("mass", imbalance, f"|.| <= {layer / inflow:.3g} (one layer)", abs(created - inflow) <= layer * (1.0 + 1e-9),
+                     "(fluid created by the inlet - rho0 Q t) / (rho0 Q t) [-]"))
+
+    gamma = float(tank.run_physics_setting(settings, "gamma"))
+    hammer = tait_water_hammer(float(result["c0_over_U0"]), gamma)
+    series = result.get("stagnation", {})
+    readings = [v for name in ("p_rhoU2", "p_wall_rhoU2") for v in series.get(name, []) if finite_number(v) is not None]
+    worst = max(readings, key=abs) / hammer if readings else None
+    out.append(Check("pressure", worst, f"|.| <= {PRESSURE_MARGIN:g}", worst is not None and abs(worst) <= PRESSURE_MARGIN,
+                     "largest |p| on the axis (probe and wall) / Tait water hammer p_h [-]"))
+    out.append(count_zero("penetration", result.get("penetrating"), "fluid particles below the plate surface at tU/L = 2 [-]"))
+    return out
+
+
+def stored_near_wall_warnings(result):
+    """:func:`near_wall_warnings` of a stored result (none for a result without the probe's mean)."""
+    if "mean_ratio" not in result:
+        return []
+    probe, wall = finite_number(result.get("mean_ratio")), finite_number(result.get("wall_mean_ratio"))
+    return near_wall_warnings(math.nan if probe is None else probe, math.nan if wall is None else wall)
+
+
+ACCEPTANCE = Acceptance(ERROR_TOLERANCE, checks, stored_near_wall_warnings)
+"""How a finished run is judged (:mod:`pelton_app.stability`)."""

@@ -1,4 +1,4 @@
-r"""Verification case ``bucket-static``: the jet in Klemetsen's static bucket (thesis ch. 6).
+r"""Case ``bucket-static``: the jet in Klemetsen's static bucket (thesis ch. 6).
 
 The rig of Klemetsen (2010) that Furnes (2013) simulated with DualSPHysics: a jet of
 d_j = 37 mm at U0 = 20 m/s into a static bucket of three cylinder shapes
@@ -6,7 +6,7 @@ d_j = 37 mm at U0 = 20 m/s into a static bucket of three cylinder shapes
 (thesis appendix B.4, :func:`pelton_app.nozzle.klemetsen_profile`) through a buffer-zone inlet
 (:class:`sph.Inlet`) — what the thesis could not do — or a uniform jet for comparison, and
 walls of Adami et al. (2012) without repulsive forces, free-slip for the artificial viscosity
-(:data:`pelton_app.verify.bucket_scene.WALL_SETTINGS`) and pushing only (``wall_suction = "wall_pressure_floored"`` of :class:`sph.Physics`: a
+(:data:`pelton_app.cases.bucket_scene.WALL_SETTINGS`) and pushing only (``wall_suction = "wall_pressure_floored"`` of :class:`sph.Physics`: a
 sheet leaves the lip at zero pressure instead of wrapping round it by suction).
 
 * **3D**: the bucket section extruded over its 0.1 m length with open ends, the round jet on
@@ -63,9 +63,11 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from pelton_app.verify import bucket_scene, tank
-from pelton_app.verify.case import Prepared, drive, json_number
-from pelton_app.verify.result import VerifyInputError, VerifyResult
+from analysis.metrics import STANDARD_GRAVITY
+from pelton_app.cases import bucket_scene, tank
+from pelton_app.cases.acceptance import Acceptance, Check, finite_number, stored_warnings
+from pelton_app.cases.case import Prepared, drive, json_number
+from pelton_app.cases.result import VerifyInputError, VerifyResult
 
 NAME = "bucket-static"
 DIAMETER = 0.037
@@ -82,8 +84,6 @@ PEER_OUTFLOW = {"Fluent": 140.0, "CFX": 142.0, "DualSPHysics (Furnes 2013)": 139
 """Outflow angles of other solvers [deg] (thesis table 6.4.2)."""
 ALPHA = 0.1
 """Artificial viscosity coefficient [-] (thesis table 6.1.1)."""
-C0_FACTOR = 10.0
-"""Speed of sound over U0 [-] (thesis: c0 ~ 250 m/s = 12.5 U0; the jet-plate case found 10 enough)."""
 T_END = 0.04
 """Simulated time [s]; the second half is the averaging window."""
 OUTPUT_DT = 5e-4
@@ -91,7 +91,7 @@ OUTPUT_DT = 5e-4
 INLET_HEIGHT = 3.0
 """Height of the inlet plane above the inlet edge [d_j]: where the jet is free, at zero pressure
 (a plane jet's axis pressure is 0.002 p_s three widths upstream of a wall,
-:mod:`pelton_app.verify.jet_plate`); an inlet nearer the impact would impose the jet's speed
+:mod:`pelton_app.cases.jet_plate`); an inlet nearer the impact would impose the jet's speed
 where it should already have slowed down."""
 EDGE_CLEARANCE = 1.0
 """Clearance between the jet's outer edge and the inlet edge [dp]: the reconstruction has the
@@ -112,17 +112,17 @@ DIMS = (2, 3)
 DEFAULT_DP = {2: DIAMETER / 20, 3: 0.002}
 """Default particle spacing [m]: d_j/dp = 20 in 2D, dp = 2 mm in 3D."""
 DP_SERIES = {2: (DIAMETER / 10, DIAMETER / 20, DIAMETER / 40), 3: (0.002, 0.0015, 0.001)}
-"""Spacings of the convergence study [m] (3D: the issue's 2, 1.5 and 1 mm)."""
+"""Spacings of the convergence study [m] (3D: d_j/dp = 18.5, 24.7 and 37)."""
 EXTENTS = ()
 """No length must be a whole number of spacings (the curved walls are sampled on the lattice)."""
 SHEET_SETTINGS = {"density_out": "exclude"}
 """Fluid leaving the density band is removed and counted, not a stop (:class:`sph.Physics`
-``density_out``, DualSPHysics's RhopOut, on by default there). In 3D at dp = 2 mm the edge of
-the sheet sweeping round the lip's outer corner stretched two of 60 k particles below 0.8 ρ0 at
-t = 6.8 ms (ρ = 0.8 ρ0 is p = -0.8 B, -4.5 MPa), and the run stopped there on the CPU and the
-GPU alike; every other particle lay within 0.975-1.06 ρ0. The share excluded is reported
+``density_out``, DualSPHysics's RhopOut, on by default there): the edge of the thin sheet that
+sweeps round the lip's outer corner can stretch single particles below 0.8 ρ0 (p = -0.8 B, a
+tension no water film carries) while the rest of the water stays within a few per cent of ρ0;
+such particles are dropped rather than the run. The share excluded is reported
 (``density_excluded_fraction``) and warned about past 1 %
-(:data:`pelton_app.verify.result.EXCLUDED_TOLERANCE`)."""
+(:data:`pelton_app.cases.result.EXCLUDED_TOLERANCE`)."""
 SHEET_SETTINGS_3D = {**SHEET_SETTINGS, "wall_suction": "pair_floored"}
 """In 3D also fluid-wall pairs that never attract (``wall_suction = "pair_floored"``). With the wall's
 pressure floored at 0 alone, the free-surface water at the lip, in tension from its truncated
@@ -133,6 +133,12 @@ section keeps attracting pairs: its film, as thick as the jet, has no thin sheet
 and with the floor its stability matrix (d_j/dp = 10) read the force 1.11-1.13 times the
 momentum theory in five runs, excluded 1.2-4.5 % of the water in five and put a particle
 inside the wall at d_j/dp = 20."""
+PHYSICS = {dim: {**bucket_scene.WALL_SETTINGS, **sheet, "gravity": (0.0, -STANDARD_GRAVITY, 0.0)}
+                  for dim, sheet in ((2, SHEET_SETTINGS), (3, SHEET_SETTINGS_3D))}
+"""The case's deviations from :class:`sph.Physics`' defaults, by dimension: the bucket walls
+(:data:`pelton_app.cases.bucket_scene.WALL_SETTINGS`), the sheet settings above, and the
+engine's gravity along -y in 3D as in 2D (the jet runs down y onto the bucket, as in
+Klemetsen's rig)."""
 MIN_ACROSS = 6
 """Fewest particles across the jet [-]."""
 STAGNATION_MARGIN = 1.2
@@ -171,7 +177,7 @@ def jet_profile(profile, jet_speed):
     return measured.scaled(max(measured.v) * jet_speed / JET_SPEED)
 
 
-def prepare(dp=None, device="cpu", walls="adami", dim=None, *, profile="measured", jet_speed=JET_SPEED, alpha=ALPHA, c0_factor=C0_FACTOR, t_end=T_END, symmetry_plane=False, physics=None):
+def prepare(dp=None, device="cpu", walls="adami", dim=None, *, profile="measured", jet_speed=JET_SPEED, alpha=ALPHA, c0_factor=None, t_end=T_END, symmetry_plane=False, physics=None):
     """Set up the jet in the static bucket.
 
     Parameters
@@ -192,7 +198,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, profile="measured
     alpha : float, optional
         Artificial viscosity coefficient [-].
     c0_factor : float, optional
-        Speed of sound over U0 [-].
+        Speed of sound over U0 [-]; :class:`sph.Physics`' ``c0_factor`` if None.
     t_end : float, optional
         Simulated time [s]; the averaging window is its second half.
     symmetry_plane : bool, optional
@@ -200,7 +206,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, profile="measured
         the bucket and the jet being symmetric about it; loads are the whole bucket's, the film
         and the probes read the particles with their images.
     physics : dict, optional
-        Overrides of the scheme's settings (:func:`pelton_app.verify.tank.physics_overrides`).
+        Overrides of the scheme's settings (:func:`pelton_app.cases.tank.physics_overrides`).
 
     Returns
     -------
@@ -227,8 +233,9 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, profile="measured
     inlet_profile = jet_profile(profile, jet_speed)
     overrides = tank.physics_overrides(physics)
 
+    scheme = tank.physics(walls, float(jet_speed), c0_factor, alpha, PHYSICS[dim], overrides)
     bucket = klemetsen()
-    layers = tank.wall_layers()
+    layers = tank.wall_layers(scheme.h_over_dp)
     d = DIAMETER
     if dim == 2:
         ps = bucket_scene.section_walls(bucket, dp, layers)
@@ -240,7 +247,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, profile="measured
     inlet, column, column_vel, column_vol = bucket_scene.jet(dim, dp, d, inlet_profile, plane_y, edge[1], axis_x=EDGE_CLEARANCE * dp, mirror=mirror)
 
     margin = (layers + 2) * dp
-    buffer_top = plane_y + (math.ceil(2.0 * tank.H_OVER_DP) + 4) * dp
+    buffer_top = plane_y + tank.buffer_layers(scheme.h_over_dp) * dp
     lo = [-0.5 * d - 1.5 * d, float(wall_pos[:, 1].min()) - margin]
     hi = [lip[0] + 1.0 * d, buffer_top]
     if dim == 3:
@@ -251,12 +258,10 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, profile="measured
     scene.add_body("bucket", wall_pos, wall_normals, wall_volumes)
     scene.add_inlet(inlet, duration=t_end)
     u0 = float(jet_speed)
-    gravity = (0.0, -tank.GRAVITY, 0.0)
-    scheme = tank.physics(walls, c0_factor * u0, alpha, bucket_scene.wall_settings({**(SHEET_SETTINGS_3D if dim == 3 else SHEET_SETTINGS), **overrides})).replace(gravity=gravity)
 
     probe = _centreline_probe(bucket, wall_pos, dp, dim)
-    h = tank.H_OVER_DP * dp
-    rho_u2 = tank.RHO0 * u0**2
+    h = scheme.h_over_dp * dp
+    rho_u2 = scheme.rho0 * u0**2
     exit_dir = np.array([math.sin(math.radians(bucket.exit_angle)), -math.cos(math.radians(bucket.exit_angle))])
     jet_dir = np.array([0.0, -1.0, 0.0])[:dim]
 
@@ -398,7 +403,7 @@ def _summarise(solver, series, inputs, probe, inlet_profile, device):
         spread = float(math.sqrt(np.average(sd[ok] ** 2 + (mu[ok] - beta) ** 2, weights=n[ok])))
     else:
         beta = spread = math.nan
-    momentum = bucket_scene.momentum_flux(inlet_profile, DIAMETER, dim, tank.RHO0)
+    momentum = bucket_scene.momentum_flux(inlet_profile, DIAMETER, dim, solver.physics.rho0)
     jet_dir = np.array([0.0, -1.0, 0.0])[:dim]
     force = float(solver.body_loads().mean_force("bucket", 0.5 * inputs["t_end"], np.inf)[:dim] @ jet_dir)
     theory = momentum * (1.0 - math.cos(math.radians(beta))) if math.isfinite(beta) else math.nan
@@ -462,3 +467,61 @@ def _summarise(solver, series, inputs, probe, inlet_profile, device):
         },
     )
 
+
+
+CP_RMS_TOLERANCE = 0.10
+"""Largest acceptable RMS deviation of the 3D run's Cp from Klemetsen's six taps [-]: the taps
+rise from 0.105 to 0.419 over the bucket (:data:`MEASURED_CP`, mean 0.27); an error above 0.1, a
+third of that rise, no longer tells the pressure's trend. The 2D section is not the measured
+bucket (its film stays as thick as the jet): there the checks judge the run."""
+FORCE_TOLERANCE = 0.10
+"""Largest relative deviation of the window-mean force along the jet from the momentum theory
+M (1 - cos beta) with the measured outflow beta [-]."""
+OUTFLOW_TOLERANCE = 10.0
+"""Largest deviation of the 3D run's outflow angle from the observed 142.4 degrees [deg]: three
+times the observation's +-3 (:data:`MEASURED_OUTFLOW`); Fluent, CFX and DualSPHysics lie within
+3.4 of it (:data:`PEER_OUTFLOW`)."""
+
+
+def error_limit(result):
+    """Tolerance of the case's error: :data:`CP_RMS_TOLERANCE` in 3D, none in 2D (the section is
+    not the measured bucket)."""
+    return CP_RMS_TOLERANCE if int(result["dim"]) == 3 else None
+
+
+def outflow_check(beta, dim):
+    """The outflow angle: in 3D within :data:`OUTFLOW_TOLERANCE` of the observed 142.4 degrees,
+    in 2D (the section is not the measured bucket) a main outflow turned by 0-180 degrees."""
+    if dim == 3:
+        deviation = None if beta is None else beta - MEASURED_OUTFLOW[0]
+        return Check("outflow", deviation, f"|.| <= {OUTFLOW_TOLERANCE:g} deg", deviation is not None and abs(deviation) <= OUTFLOW_TOLERANCE,
+                     "outflow angle - the observed 142.4 deg [deg]")
+    return Check("outflow", beta, "in (0, 180]", beta is not None and 0.0 < beta <= 180.0, "deflection of the main outflow from the jet [deg]")
+
+
+def checks(result, settings):
+    """Checks of a finished ``bucket-static`` run, beyond its error (:func:`error_limit`).
+
+    * ``force``: the window-mean force along the jet within :data:`FORCE_TOLERANCE` of the
+      momentum theory M (1 - cos beta) with the measured outflow beta;
+    * ``outflow``: :func:`outflow_check`;
+    * ``pressure``: the largest window-mean centreline wall pressure at most
+      :data:`STAGNATION_MARGIN` times the jet's stagnation pressure, the bound of a steady flow
+      (Bernoulli); the case warns beyond it (:func:`stagnation_warnings`: DBC's repulsion).
+
+    Returns
+    -------
+    list of pelton_app.cases.acceptance.Check
+    """
+    force, beta = finite_number(result.get("force_ratio")), finite_number(result.get("outflow_angle_deg"))
+    cp_max, bound = finite_number(result.get("cp_max")), float(result["cp_stagnation"])
+    return [
+        Check("force", force, "within 10 % of 1", force is not None and abs(force - 1.0) <= FORCE_TOLERANCE, "window-mean force along the jet / M (1 - cos beta) [-]"),
+        outflow_check(beta, int(result["dim"])),
+        Check("pressure", None if cp_max is None else cp_max / bound, f"<= {STAGNATION_MARGIN:g}", cp_max is not None and cp_max <= STAGNATION_MARGIN * bound,
+              "largest window-mean centreline wall pressure / the jet's stagnation pressure [-]"),
+    ]
+
+
+ACCEPTANCE = Acceptance(error_limit, checks, stored_warnings)
+"""How a finished run is judged (:mod:`pelton_app.stability`)."""

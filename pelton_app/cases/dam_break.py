@@ -1,4 +1,4 @@
-r"""Verification case ``dam-break``: collapse of a water column on a dry floor, 2D.
+r"""Case ``dam-break``: collapse of a water column on a dry floor, 2D.
 
 The experiment of Martin & Moyce (1952): a column of water of width a = 2.25 in (57.15 mm) and
 height 2a stands against the back wall of a tank and is released at t = 0. The front of the surge
@@ -11,7 +11,7 @@ along the floor, x(t), is compared in the dimensionless form of the paper,
 with their measured points Z(T) (Figure 3, n^2 = 2, a = 2.25 in; the file
 ``pelton_app/data/martin_moyce_1952.csv``, digitised as distributed with PySPH). The tank floor
 is 6a long, so the surge reaches no far wall within the compared interval T <= 3. The scheme is
-that of :func:`pelton_app.verify.tank.physics` with c0 = 10 sqrt(2 g 2a) and artificial
+that of :func:`pelton_app.cases.tank.physics` with c0 = 10 sqrt(2 g 2a) and artificial
 viscosity 0.02; the column starts at hydrostatic density.
 
 The front is the largest x of a fluid particle that has at least :data:`FRONT_NEIGHBOURS` other
@@ -39,9 +39,10 @@ from importlib import resources
 
 import numpy as np
 
-from pelton_app.verify import tank
-from pelton_app.verify.case import Prepared, check_number, curve, curve_series, drive
-from pelton_app.verify.result import VerifyResult
+from pelton_app.cases import tank
+from pelton_app.cases.acceptance import Acceptance, count_zero
+from pelton_app.cases.case import Prepared, check_number, curve, curve_series, drive
+from pelton_app.cases.result import VerifyResult
 
 NAME = "dam-break"
 INCH = 0.0254
@@ -63,7 +64,7 @@ FRONT_RADIUS = 2.0
 FRONT_NEIGHBOURS = 3
 """Neighbours a particle needs to count as part of the front [-]."""
 ALPHA = 0.02
-"""Artificial viscosity [-] (the SPHERIC dam-break setting of the benchmark, issue 4)."""
+"""Artificial viscosity [-] (the SPHERIC dam-break setting of ``pelton bench``, :mod:`pelton_app.bench`)."""
 EXTENTS = ((COLUMN_WIDTH, "column width a"),)
 """Lengths [m] that dp must divide into whole particles, with their names."""
 DIMS = (2,)
@@ -72,6 +73,9 @@ DEFAULT_DP = {2: COLUMN_WIDTH / 20}
 """Default particle spacing [m]: H/dp = 40."""
 DP_SERIES = {2: (COLUMN_WIDTH / 10, COLUMN_WIDTH / 20, COLUMN_WIDTH / 40)}
 """Spacings of the convergence study [m]: H/dp = 20, 40, 80."""
+PHYSICS = {}
+"""The case's deviations from :class:`sph.Physics`' defaults: none (the tank takes the engine's
+gravity, and its options the walls, c0 and alpha)."""
 METRIC = f"mean relative deviation of the surge front x/a from Martin & Moyce (1952) for T = t sqrt(2g/a) <= {T_MAX:g}"
 REFERENCE = "Martin & Moyce (1952), Phil. Trans. R. Soc. A 244, 312, Fig. 3 (n^2 = 2, a = 2.25 in)"
 SUMMARY = "collapse of a water column (2D): surge front against Martin & Moyce (1952)"
@@ -117,8 +121,8 @@ COLUMNS = {
 """Scalar columns of the time series (one row per write instant), with their units."""
 
 
-def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_factor=tank.C0_FACTOR, physics=None):
-    """Check the inputs and build the dam break (:mod:`pelton_app.verify.case` protocol).
+def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_factor=None, physics=None):
+    """Check the inputs and build the dam break (:mod:`pelton_app.cases.case` protocol).
 
     Parameters
     ----------
@@ -134,10 +138,11 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
     alpha : float, optional
         Artificial viscosity coefficient [-].
     c0_factor : float, optional
-        Speed of sound over the expected maximum speed [-].
+        Speed of sound over the expected maximum speed [-]; :class:`sph.Physics`' ``c0_factor``
+        if None.
     physics : dict, optional
         Overrides of the scheme's Physics settings, e.g. ``{"shepard_every": 50,
-        "density_diffusion": False}`` (:func:`pelton_app.verify.tank.physics_overrides`).
+        "density_diffusion": False}`` (:func:`pelton_app.cases.tank.physics_overrides`).
 
     Returns
     -------
@@ -157,12 +162,11 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
     overrides = tank.physics_overrides(physics)
     alpha = check_number("alpha", alpha, "-", inclusive=True)
 
-    a, g = COLUMN_WIDTH, tank.GRAVITY
+    a, g = COLUMN_WIDTH, tank.gravity(dim)
     time_scale = math.sqrt(a / (2.0 * g))  # t = T time_scale
-    u_max = math.sqrt(2.0 * g * COLUMN_HEIGHT)
+    scheme = tank.physics(walls, math.sqrt(2.0 * g * COLUMN_HEIGHT), c0_factor, alpha, PHYSICS, overrides)
     region_hi = (TANK_LENGTH, COLUMN_HEIGHT)
-    scene, c0 = tank.tank_scene(dim, dp, region_hi, (0.0, 0.0), (a, COLUMN_HEIGHT), u_max, headroom=COLUMN_HEIGHT, c0_factor=c0_factor)
-    scheme = tank.physics(walls, c0, alpha, overrides)
+    scene = tank.tank_scene(dim, dp, region_hi, (0.0, 0.0), (a, COLUMN_HEIGHT), COLUMN_HEIGHT, scheme)
 
     def sample(solver):
         f = solver.fields()
@@ -201,7 +205,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
     return Prepared(NAME, scene, scheme, T_MAX * time_scale, OUTPUT_DT * time_scale, sample, summarise, settings)
 
 
-def run(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_factor=tank.C0_FACTOR, physics=None):
+def run(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_factor=None, physics=None):
     """Run the 2D dam break and compare its surge front with Martin & Moyce (1952).
 
     Parameters
@@ -225,3 +229,24 @@ def run(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_facto
         If the run becomes unstable.
     """
     return drive(prepare(dp, device, walls, dim, alpha=alpha, c0_factor=c0_factor, physics=physics), device)
+
+
+ERROR_TOLERANCE = 0.20
+"""Largest acceptable mean deviation of the surge front from Martin & Moyce (1952) [-]: the
+computed front converges to one about 16 % ahead of the measurement (the experiment's gate
+opened over a finite time, which the instantaneous release of the simulation does not model)."""
+
+
+def checks(result, settings):
+    """Checks of a finished ``dam-break`` run, beyond its error (:data:`ERROR_TOLERANCE`):
+    ``mass``, no particle removed from the closed tank.
+
+    Returns
+    -------
+    list of pelton_app.cases.acceptance.Check
+    """
+    return [count_zero("mass", result.get("removed"), "particles removed from the closed tank [-]")]
+
+
+ACCEPTANCE = Acceptance(ERROR_TOLERANCE, checks)
+"""How a finished run is judged (:mod:`pelton_app.stability`)."""

@@ -1,11 +1,11 @@
-r"""Verification case ``bucket-rotating``: buckets on the pitch circle under a jet; torque and efficiency.
+r"""Case ``bucket-rotating``: buckets on the pitch circle under a jet; torque and efficiency.
 
 What the founding thesis proposed and did not do (§9.4.1): a bucket in circular motion under a
 jet, its torque and hydraulic efficiency from the flow, against the Euler turbine equation.
 The bucket is a preset of :mod:`geometry.bucket` (the double cup by default), the jet of
 diameter d_j and speed V_j comes through a buffer-zone inlet, the runner turns at the constant
 ω = φ V_j / R of the speed ratio φ = u / V_j on the pitch radius R = D / 2 (or at a given rpm).
-Walls and scheme as in :mod:`pelton_app.verify.bucket_static` (Adami walls, free-slip for the
+Walls and scheme as in :mod:`pelton_app.cases.bucket_static` (Adami walls, free-slip for the
 artificial viscosity, pushing only); no gravity (g d_j / V_j² ~ 1e-3).
 
 * **3D**: the bucket (and in case ``runner`` the buckets before and after it, a sector of the
@@ -64,9 +64,10 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from pelton_app.verify import bucket_scene, bucket_static, tank
-from pelton_app.verify.case import Prepared, drive, json_number
-from pelton_app.verify.result import VerifyInputError, VerifyResult
+from pelton_app.cases import bucket_scene, bucket_static, tank
+from pelton_app.cases.acceptance import Acceptance, Check, finite_number, stored_warnings
+from pelton_app.cases.case import Prepared, drive, json_number
+from pelton_app.cases.result import VerifyInputError, VerifyResult
 
 NAME = "bucket-rotating"
 JET_DIAMETER = 0.037
@@ -79,8 +80,10 @@ PITCH_RATIO = 20.0
 """Default pitch diameter over jet diameter D / d_j [-] (within the 8-30 of built runners)."""
 ALPHA = 0.1
 """Artificial viscosity coefficient [-]."""
-C0_FACTOR = 10.0
-"""Speed of sound over V_j [-]."""
+PHYSICS = {**bucket_scene.WALL_SETTINGS, "gravity": (0.0, 0.0, 0.0)}
+"""The case's deviations from :class:`sph.Physics`' defaults: the bucket walls
+(:data:`pelton_app.cases.bucket_scene.WALL_SETTINGS`) and no gravity (Euler's turbine
+equation, the reference, takes none)."""
 OUTPUT_DT = 5e-4
 """Write interval [s]."""
 DIMS = (2, 3)
@@ -99,7 +102,7 @@ the second half being the window."""
 FREE_JET = 3.0
 """2D: the control volume's top lies this many d_j above the splitter tip, the inlet one d_j
 higher [-]: the axis pressure of a plane jet striking a wall decays slowly upstream (0.31 p_s at
-1.2 d_j, 0.02 p_s at 2.2 d_j, 0.002 p_s at 3 d_j, :mod:`pelton_app.verify.jet_plate`), and the
+1.2 d_j, 0.02 p_s at 2.2 d_j, 0.002 p_s at 3 d_j, :mod:`pelton_app.cases.jet_plate`), and the
 momentum balance holds only where the water it lets in flies freely, at zero pressure (with the
 top at 0.7 d_j the two torques differed by 25 %)."""
 CV_MARGIN = 2.0
@@ -163,15 +166,6 @@ def torque_warnings(relative_speed_ratio, dj_over_dp, dim=2, sector=1):
             f"below {RELATIVE_SPEED_FLOOR:g} the film is too few particles thick at d_j/dp = {dj_over_dp:.3g}): refine dp"]
 
 
-def euler_efficiency(phi, beta_deg, cv=1.0):
-    """Euler hydraulic efficiency 2 (1 − cos β) φ (C_v − φ) [-] (thesis eq. 3.1.6).
-
-    >>> round(euler_efficiency(0.5, 180.0), 6)
-    1.0
-    """
-    return 2.0 * (1.0 - math.cos(math.radians(beta_deg))) * phi * (cv - phi)
-
-
 def check_inputs(dp, device, walls, dim, phi, jet_speed, jet_diameter, pitch_ratio, sector):
     """Validate the common inputs of the rotating cases; returns ``(dp, device, walls, dim)``."""
     dim = tank.check_dim(dim, DIMS)
@@ -216,7 +210,7 @@ def make_bucket(preset, bucket, jet_diameter):
 
 def prepare(dp=None, device="cpu", walls="adami", dim=None, *, preset="double-cup", bucket=None, phi=PHI, rpm=None, jet_speed=JET_SPEED,
             jet_diameter=JET_DIAMETER, pitch_ratio=PITCH_RATIO, n_buckets=None, sector=1, profile="uniform", alpha=ALPHA,
-            c0_factor=C0_FACTOR, t_end=None, symmetry_plane=False, physics=None, name=NAME):
+            c0_factor=None, t_end=None, symmetry_plane=False, physics=None, name=NAME):
     """Set up buckets on the pitch circle under a jet.
 
     Parameters
@@ -243,7 +237,8 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, preset="double-cu
     profile : {"uniform", "measured"}, optional
         Jet profile.
     alpha, c0_factor : float, optional
-        Artificial viscosity [-], speed of sound over V_j [-].
+        Artificial viscosity [-], speed of sound over V_j [-] (:class:`sph.Physics`'
+        ``c0_factor`` if None).
     t_end : float, optional
         Simulated time [s]; None: 2D :data:`RELATIVE_PASSES` transits, 3D until the last bucket
         has left the jet and its water has cleared it.
@@ -280,11 +275,11 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, preset="double-cu
         raise VerifyInputError(f"n_buckets must be a whole number of at least 3 (got {n_buckets!r})")
     u = phi * jet_speed
     omega = u / R
-    scheme = tank.physics(walls, c0_factor * jet_speed, alpha, bucket_scene.wall_settings(overrides)).replace(gravity=(0.0, 0.0, 0.0))
+    scheme = tank.physics(walls, jet_speed, c0_factor, alpha, PHYSICS, overrides)
     if dim == 2:
-        scene, layout = _translating_section(b, dp, jet_diameter, inlet_profile, R, omega, z, sector, t_end)
+        scene, layout = _translating_section(b, dp, jet_diameter, inlet_profile, R, omega, z, sector, t_end, scheme.h_over_dp)
     else:
-        scene, layout = _rotating_buckets(b, dp, jet_diameter, inlet_profile, R, omega, z, sector, t_end, symmetry_plane)
+        scene, layout = _rotating_buckets(b, dp, jet_diameter, inlet_profile, R, omega, z, sector, t_end, scheme.h_over_dp, symmetry_plane)
     inputs = dict(name=name, dim=dim, dp=dp, walls=walls, preset=preset, phi=phi, jet_speed=jet_speed, jet_diameter=jet_diameter,
                   pitch_ratio=pitch_ratio, n_buckets=z, sector=sector if dim == 3 else 1, profile=profile, alpha=alpha,
                   c0_factor=c0_factor, symmetry_plane=symmetry_plane, R=R, omega=omega, u=u)
@@ -324,18 +319,18 @@ def run(dp=None, device="cpu", walls="adami", dim=None, **options):
 
 
 def jet_profile(profile, jet_speed, jet_diameter):
-    """Uniform V_j, or Klemetsen's measured shape (:func:`pelton_app.verify.bucket_static.jet_profile`) on a jet of this diameter."""
+    """Uniform V_j, or Klemetsen's measured shape (:func:`pelton_app.cases.bucket_static.jet_profile`) on a jet of this diameter."""
     from sph import Profile
 
     shape = bucket_static.jet_profile(profile, jet_speed)
     return Profile(tuple(np.asarray(shape.r) * jet_diameter / bucket_static.DIAMETER), shape.v)
 
 
-def _translating_section(b, dp, d, profile, R, omega, z, sector, t_end):
+def _translating_section(b, dp, d, profile, R, omega, z, sector, t_end, h_over_dp):
     """2D: the section moving along −y at u = ω R, the jet above it; torque axis R away."""
     from sph import Motion, Scene
 
-    layers = tank.wall_layers()
+    layers = tank.wall_layers(h_over_dp)
     ps = bucket_scene.section_walls(b, dp, layers)
     u = omega * R
     vmax = float(max(profile.v))
@@ -349,13 +344,13 @@ def _translating_section(b, dp, d, profile, R, omega, z, sector, t_end):
     margin = (layers + 2) * dp
     half = 0.5 * b.width + 1.0 * d
     lo = (-half, float(ps.positions[:, 1].min()) - u * t_end - margin)
-    hi = (half, plane_y + (math.ceil(2.0 * tank.H_OVER_DP) + 4) * dp)
+    hi = (half, plane_y + tank.buffer_layers(h_over_dp) * dp)
     scene = Scene(dim=2, dp=dp, domain_lo=lo, domain_hi=hi)
     scene.add_fluid(column, velocities=column_vel, volumes=column_vol)
     axis_point, axis = (-R, 0.0, 0.0), (0.0, 0.0, -1.0)
     scene.add_body("bucket", ps.positions, ps.normals, ps.volumes, motion=Motion.translation((0.0, -u, 0.0)), torque_axis_point=axis_point, torque_axis=axis)
     scene.add_inlet(inlet, duration=t_end)
-    reach = 2.0 * tank.H_OVER_DP * dp + CV_MARGIN * dp
+    reach = 2.0 * h_over_dp * dp + CV_MARGIN * dp
     box = (ps.positions.min(axis=0) - reach, ps.positions.max(axis=0) + reach)
     box[1][1] = tip + FREE_JET * d
     layout = SimpleNamespace(t_end=float(t_end), axis_point=np.array(axis_point), axis=np.array(axis), bodies=["bucket"], middle=0,
@@ -363,14 +358,14 @@ def _translating_section(b, dp, d, profile, R, omega, z, sector, t_end):
     return scene, layout
 
 
-def _rotating_buckets(b, dp, d, profile, R, omega, z, sector, t_end, half=False):
+def _rotating_buckets(b, dp, d, profile, R, omega, z, sector, t_end, h_over_dp, half=False):
     """3D: ``sector`` buckets on the pitch circle about the x axis through (0, 0, −R), the jet on
     x = z = 0 (``half``: the side x > 0, the splitter plane a mirror; the wall lattice, at
     (k + 1/2) dp, has no particle on it)."""
     from geometry.particles import boundary_particles_mesh
     from sph import Motion, Scene
 
-    layers = tank.wall_layers()
+    layers = tank.wall_layers(h_over_dp)
     thick = dataclasses.replace(b, wall_thickness=max(b.wall_thickness, layers * dp))
     ps = boundary_particles_mesh(thick.solid(), dp, layers, fluid_side="front")
     if half:
@@ -403,7 +398,7 @@ def _rotating_buckets(b, dp, d, profile, R, omega, z, sector, t_end, half=False)
     jet_box = np.array([0.5 * d, 0.0, 0.5 * d])
     lo = np.minimum(swept.min(axis=0), -jet_box) - margin
     hi = np.maximum(swept.max(axis=0), jet_box) + margin
-    hi[1] = max(hi[1], top + (math.ceil(2.0 * tank.H_OVER_DP) + 4) * dp)
+    hi[1] = max(hi[1], top + tank.buffer_layers(h_over_dp) * dp)
     if half:
         lo[0] = 0.0
     inlet, column, column_vel, column_vol = bucket_scene.jet(3, dp, d, profile, top, lo[1] + 2.0 * dp, mirror=(0, 0.0) if half else None)
@@ -417,8 +412,8 @@ def _rotating_buckets(b, dp, d, profile, R, omega, z, sector, t_end, half=False)
     scene.add_inlet(inlet, duration=t_end)
     layout = SimpleNamespace(t_end=float(t_end), axis_point=centre, axis=np.array([1.0, 0.0, 0.0]), bodies=names, middle=(sector - 1) // 2,
                              window=(0.0, t_end), angles=angles, omega=omega, R=R, dim=3, reach=reach,
-                             cv_radius=float(r.max()) + (2.0 * tank.H_OVER_DP + CV_MARGIN) * dp,
-                             cv_half_width=float(np.abs(ps.positions[:, 0]).max()) + (2.0 * tank.H_OVER_DP + CV_MARGIN) * dp)
+                             cv_radius=float(r.max()) + (2.0 * h_over_dp + CV_MARGIN) * dp,
+                             cv_half_width=float(np.abs(ps.positions[:, 0]).max()) + (2.0 * h_over_dp + CV_MARGIN) * dp)
     return scene, layout
 
 
@@ -521,11 +516,12 @@ def _window_mean(t, values, window):
 def _summarise(solver, series, inputs, layout, b, profile, device):
     """Torques, power and efficiency against Euler theory."""
     from analysis.torque import passage_period
+    from analysis.turbine import hydraulic_efficiency
 
     t = series.column("t_s")
     loads = solver.body_loads()
     omega, phi, vj, d, dim = inputs["omega"], inputs["phi"], inputs["jet_speed"], inputs["jet_diameter"], inputs["dim"]
-    rho = tank.RHO0
+    rho = solver.physics.rho0
     r_ = np.linspace(0.0, 0.5 * d, 20001)
     v_ = np.asarray(profile(r_))
     jet_power = 0.5 * rho * (2.0 * np.trapezoid(v_**3, r_) if dim == 2 else 2.0 * math.pi * np.trapezoid(v_**3 * r_, r_))
@@ -555,8 +551,8 @@ def _summarise(solver, series, inputs, layout, b, profile, device):
     ok = (n > 0) & np.isfinite(mu) & (t >= (layout.window[0] if dim == 2 else 0.0))
     beta = float(np.average(mu[ok], weights=n[ok])) if ok.any() else math.nan
     speed2 = float(np.average(w2[ok], weights=n[ok])) if ok.any() else math.nan
-    theory = euler_efficiency(phi, beta) if math.isfinite(beta) else math.nan
-    theory_design = euler_efficiency(phi, b.exit_angle)
+    theory = float(hydraulic_efficiency(phi, 1.0, beta)) if math.isfinite(beta) else math.nan
+    theory_design = float(hydraulic_efficiency(phi, 1.0, b.exit_angle))
     # the bucket held still (phi = 0): its torque against the momentum theory R M (1 - cos beta)
     static_theory = inputs["R"] * bucket_scene.momentum_flux(profile, d, dim, rho) * (1.0 - math.cos(math.radians(beta))) if phi == 0.0 and math.isfinite(beta) else math.nan
     if phi == 0.0:
@@ -585,3 +581,76 @@ def _summarise(solver, series, inputs, layout, b, profile, device):
         },
     )
 
+
+
+EFFICIENCY_TOLERANCE = 0.15
+"""Largest acceptable relative deviation of the efficiency from Euler's at 0 < phi < 1 [-]:
+Euler keeps the whole relative speed (w2 = w1), and the friction factor k = w2 / w1 of 0.8-0.98
+that the textbooks take (Dixon & Hall 2014, ch. 9) lowers 1 - k cos beta by up to 7 % at
+beta = 110-120 degrees."""
+HELD_TOLERANCE = 0.10
+"""Largest acceptable relative deviation of the torque of a bucket held still (phi = 0) from the
+momentum theory R M (1 - cos beta) [-], as for the static bucket's force."""
+TORQUE_BALANCE = 0.05
+"""Largest relative difference of the body and momentum-balance torques [-]
+(:mod:`analysis.torque`: two independent estimates of one torque)."""
+RUNAWAY_EFFICIENCY = 0.05
+"""Largest efficiency at runaway (phi >= 1) and smallest below it [-]: no power is taken from the
+jet there, but a turning 3D bucket may brake (its outer half moves faster than the jet and meets
+it with its back)."""
+
+
+def error_limit(result):
+    """Tolerance of the case's error at its operating point: :data:`HELD_TOLERANCE` held still,
+    :data:`EFFICIENCY_TOLERANCE` at 0 < phi < 1, none at runaway (phi >= 1: no water is caught
+    and the error is undefined; the checks judge the run)."""
+    phi = float(result["phi"])
+    if phi >= 1.0:
+        return None
+    return HELD_TOLERANCE if phi == 0.0 else EFFICIENCY_TOLERANCE
+
+
+def checks(result, settings):
+    """Checks of a finished ``bucket-rotating`` run, beyond its error (:func:`error_limit`).
+
+    * ``efficiency`` in [-0.05, 4 phi (1 - phi)]: no bucket turns the relative flow further than
+      back on itself (beta = 180 degrees, :func:`analysis.turbine.hydraulic_efficiency`), and a
+      bucket under a jet takes no power from the runner; at runaway (phi >= 1) at most
+      :data:`RUNAWAY_EFFICIENCY`;
+    * ``torque balance``: the momentum-balance torque of the control volume within
+      :data:`TORQUE_BALANCE` of the body torque (at runaway, where the torque is near zero,
+      relative to R rho Q Vj).
+
+    The case's ``warnings`` (:func:`torque_warnings`) flag a film so thin that the water leaves
+    at less than :data:`RELATIVE_SPEED_FLOOR` of its relative speed, or a single 3D bucket,
+    whose passage catches the water its neighbours would shadow.
+
+    Returns
+    -------
+    list of pelton_app.cases.acceptance.Check
+    """
+    phi = float(result["phi"])
+    eta = finite_number(result.get("efficiency"))
+    if phi < 1.0:
+        bound = 4.0 * phi * (1.0 - phi)
+        difference = finite_number(result.get("torque_balance_difference"))
+        return [
+            Check("efficiency", eta, f"in [-0.05, {max(bound, 0.05):.3g}]", eta is not None and -RUNAWAY_EFFICIENCY <= eta <= max(bound, RUNAWAY_EFFICIENCY),
+                  "hydraulic efficiency T omega / (rho Q Vj^3 / 2) [-]; at most Euler's 4 phi (1 - phi) of a 180-degree turn"),
+            Check("torque balance", difference, f"|.| <= {TORQUE_BALANCE:g}", difference is not None and abs(difference) <= TORQUE_BALANCE,
+                  "(momentum-balance torque - body torque) / body torque [-]"),
+        ]
+    # runaway: the torque is near zero, so the two torques are compared on the jet's scale
+    body, balance = finite_number(result.get("torque_body_nm")), finite_number(result.get("torque_balance_nm"))
+    scale = float(result["pitch_diameter_m"]) * float(result["jet_power_w"]) / float(result["jet_speed_m_s"]) ** 2  # R rho Q Vj
+    gap = None if body is None or balance is None else (balance - body) / scale
+    return [
+        Check("efficiency", eta, "<= 0.05", eta is not None and eta <= RUNAWAY_EFFICIENCY,
+              "hydraulic efficiency [-] at runaway: no power taken from the jet (a turning bucket's outer half overtakes the jet and brakes)"),
+        Check("torque balance", gap, f"|.| <= {TORQUE_BALANCE:g}", gap is not None and abs(gap) <= TORQUE_BALANCE,
+              "(momentum-balance torque - body torque) / (R M), M = rho Q Vj the jet's momentum flux [-]"),
+    ]
+
+
+ACCEPTANCE = Acceptance(error_limit, checks, stored_warnings)
+"""How a finished run is judged (:mod:`pelton_app.stability`)."""
