@@ -8,7 +8,7 @@ table        keys
 ============ ===================================================================================
 [case]       kind (one of :data:`pelton_app.cases.CASES`), name, description
 [geometry]   preset, bucket (a table of bucket dimension overrides), stl, units, mirror, n_buckets,
-             pitch_ratio, sector
+             pitch_ratio, sector, turning (a vane's turning angle [deg])
 [jet]        speed [m/s], diameter [m], profile ("measured" or "uniform")
 [motion]     phi [-] or rpm [1/min]
 [physics]    walls, alpha, c0_factor, and any other key: an override of the scheme's Physics
@@ -66,6 +66,7 @@ KEYWORDS = {
     "geometry.n_buckets": "n_buckets",
     "geometry.pitch_ratio": "pitch_ratio",
     "geometry.sector": "sector",
+    "geometry.turning": "turning",
     "jet.speed": "jet_speed",
     "jet.diameter": "jet_diameter",
     "jet.profile": "profile",
@@ -139,6 +140,7 @@ class GeometryTable(_Table):
     n_buckets: int | None = Field(None, ge=1, le=100, description="Buckets on the runner [-].")
     pitch_ratio: float | None = Field(None, gt=0, description="Pitch diameter over jet diameter D / d_j [-].")
     sector: int | None = Field(None, ge=1, le=7, description="Buckets simulated one after the other at the runner's spacing (3D) [-].")
+    turning: float | None = Field(None, gt=0, lt=180, description="Turning angle of the vane [deg].")
 
     @field_validator("preset")
     @classmethod

@@ -40,15 +40,15 @@ their references): ``{"name", "title", "x_label", "y_label", "series": [{"label"
 The modules import Warp, the engine and the geometry package inside ``prepare`` only.
 
 >>> sorted(CASES)
-['bucket-rotating', 'bucket-static', 'dam-break', 'hydrostatic', 'jet-plate', 'runner']
+['bucket-rotating', 'bucket-static', 'dam-break', 'hydrostatic', 'jet-plate', 'runner', 'vane']
 """
 
-from pelton_app.cases import bucket_rotating, bucket_static, dam_break, hydrostatic, jet_plate, runner
+from pelton_app.cases import bucket_rotating, bucket_static, dam_break, hydrostatic, jet_plate, runner, vane
 from pelton_app.cases.result import VerifyInputError, VerifyResult
 
 CASES = {
     hydrostatic.NAME: hydrostatic, dam_break.NAME: dam_break, jet_plate.NAME: jet_plate,
-    bucket_static.NAME: bucket_static, bucket_rotating.NAME: bucket_rotating, runner.NAME: runner,
+    bucket_static.NAME: bucket_static, bucket_rotating.NAME: bucket_rotating, runner.NAME: runner, vane.NAME: vane,
 }
 """Case name -> case module."""
 
