@@ -624,18 +624,12 @@ def _refuse_size(slots: float, limit: int, device: str, what: str) -> None:
 
 
 def particle_slots(prepared) -> int:
-    """Particle slots the solver of ``prepared`` will allocate: the scene's fluid and boundary
-    particles, each inlet's buffer and the slots it fills while it runs (as ``sph.Solver``
-    reserves them)."""
-    from sph.inlets import inlet_buffer
+    """Particle slots the solver of ``prepared`` will allocate (:meth:`sph.Solver.slots_for`:
+    the scene's fluid and boundary particles, each inlet's buffer and the slots it fills while
+    it runs)."""
+    from sph import Solver
 
-    scene, physics = prepared.scene, prepared.physics
-    slots = scene.n_fluid + scene.n_boundary
-    layers = math.ceil(2.0 * physics.h_over_dp - 1e-9) + 1
-    for inlet, duration in scene.inlets:
-        per_layer = len(inlet_buffer(inlet, scene.dim, scene.dp, 1, scene.mirror)[0])
-        slots += per_layer * ((inlet.layers or layers) + math.ceil(max(inlet.profile.v) * duration / scene.dp) + 2)
-    return int(slots)
+    return Solver.slots_for(prepared.scene, prepared.physics)
 
 
 def prepare(case: Case, device: str | None = None):

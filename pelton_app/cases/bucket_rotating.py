@@ -483,9 +483,10 @@ def _relative_outflow(f, layout, b, dp, dim, d):
 def _balance_torque(before, after, layout):
     """Momentum-balance torque of the water on the bucket(s) between two write instants [N m]."""
     from analysis.torque import momentum_balance_torque
+    from sph import FLUID
 
     views = [SimpleNamespace(pid=a[:, 0].astype(np.int64), time=a[0, 8] if len(a) else 0.0, position=a[:, 1:4], velocity=a[:, 4:7], mass=a[:, 7],
-                             kind=np.full(len(a), -1)) for a in (before, after)]
+                             kind=np.full(len(a), FLUID)) for a in (before, after)]
     if not (len(before) and len(after)):
         return math.nan
     inside = _control_volume(layout, views[0].time, views[1].time)

@@ -336,6 +336,7 @@ def _film(f, probe, h, dim, symmetry_plane=False):
     """Film thickness at the centreline stations [m], from the particles near the plane z = 0
     (with a symmetry plane there, the particles and their mirror images)."""
     from analysis.film import film_thickness
+    from sph import FLUID
 
     if dim == 3:
         near = np.abs(f.position[:, 2]) < 2.5 * h
@@ -344,7 +345,7 @@ def _film(f, probe, h, dim, symmetry_plane=False):
             position = np.vstack([position, position * np.array([1.0, 1.0, -1.0])])
             density, mass, kind = (np.concatenate([a, a]) for a in (density, mass, kind))
         f = SimpleNamespace(dim=3, position=position, density=density, mass=mass, kind=kind)
-    return film_thickness(f, probe.stations, probe.normals, h, kinds=(-1, 0), max_thickness=1.5 * DIAMETER)
+    return film_thickness(f, probe.stations, probe.normals, h, kinds=(FLUID, 0), max_thickness=1.5 * DIAMETER)
 
 
 def stagnation_cp(core_speed, jet_speed):

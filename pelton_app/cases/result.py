@@ -64,7 +64,7 @@ class VerifyResult:
         """The result of one finished solver run, its wall time and steps read from ``solver``
         (and, where the scheme excludes fluid that leaves the density band, :func:`exclusion_extras`)."""
         if solver.scheme.density_exclude:
-            from sph.neighbours import FLUID
+            from sph import FLUID
 
             fluid = int((solver.kind.numpy() == int(FLUID)).sum())
             extras = {**extras, **exclusion_extras(solver.density_excluded, solver.removed, fluid, extras.get("warnings"))}
