@@ -58,10 +58,14 @@ TURNING = 165.0
 """Turning angle β_v [deg] (a Pelton bucket turns the relative flow by about 165°)."""
 TURNINGS = (90.0, 165.0)
 """Turning angles of the shipped set-ups [deg]."""
-LEAD_OUT = 1.0
-"""Straight wall past the arc, in jet sizes [-]."""
-LEAD_IN = 1.0
-"""Straight wall between the inlet plane and the arc, in jet sizes [-]."""
+LEAD_OUT = 2.0
+"""Straight wall past the arc, in jet sizes [-]: the sheet leaves the wall along its exit tangent."""
+LEAD_IN = 3.0
+"""Straight wall between the inlet plane and the arc, in jet sizes [-]. The arc's pressure
+(ρ V² b / R on the wall) reaches upstream; an inlet that imposes V at zero pressure inside that
+reach pushes the water against it and feeds the sheet energy, so that it leaves faster than the
+jet (docs/validation.md). In potential flow in a channel of width b the slowest disturbance
+decays like exp(−π x / b) upstream: 1e-4 at 3 b."""
 WIDTH_3D = 5.0
 """Vane width along z in 3D, in jet diameters [-]: room for the sheet to spread."""
 GATE = (0.5, 1.5)
