@@ -87,8 +87,8 @@ NU_WATER = 1.0e-6
 DIMS = (2, 3)
 DEFAULT_DP = {2: JET_SIZE / 10, 3: JET_SIZE / 10}
 """Default particle spacing [m]: jet/dp = 10."""
-DP_SERIES = {2: (JET_SIZE / 5, JET_SIZE / 10, JET_SIZE / 20, JET_SIZE / 40), 3: (JET_SIZE / 5, JET_SIZE / 10)}
-"""Spacings of the resolution study [m]: jet/dp = 5, 10, 20, 40 (2D), 5, 10 (3D)."""
+DP_SERIES = {2: (JET_SIZE / 5, JET_SIZE / 10, JET_SIZE / 20, JET_SIZE / 40), 3: (JET_SIZE / 5, JET_SIZE / 10, JET_SIZE / 20)}
+"""Spacings of the resolution study [m]: jet/dp = 5, 10, 20, 40 (2D), 5, 10, 20 (3D)."""
 EXTENTS = ((JET_SIZE, "jet size"),)
 METRIC = "1 - w2/w1: the speed the turned sheet loses, the mean speed of the outflow in the exit gate over the jet speed"
 REFERENCE = "inviscid momentum balance: w2 = w1, beta = beta_v, F = rho Q (V - w2 cos beta, -w2 sin beta) (Furnes 2013, eq. 3.1.4)"

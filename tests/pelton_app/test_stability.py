@@ -201,7 +201,7 @@ def test_command_refuses_a_case_without_tolerances_in_one_line(tmp_path, app, mo
     path.write_text('[study]\nname = "h"\ncase = "hydrostatic"\n[sweep]\ndp = [0.05]\n')
     result = CliRunner().invoke(app, ["stability", str(path), "--out", str(tmp_path / "out")])
     assert result.exit_code == 2
-    assert result.stderr == "error: case 'hydrostatic' has no stability tolerance: known cases are dam-break, jet-plate, bucket-static, bucket-rotating\n"
+    assert result.stderr == "error: case 'hydrostatic' has no stability tolerance: known cases are dam-break, jet-plate, bucket-static, bucket-rotating, vane\n"
     assert not (tmp_path / "out").exists()
 
 
