@@ -14,7 +14,7 @@ from sph.inlets import Inlet, InletError, Profile
 from sph.kinds import FLUID, INLET_FIRST, REMOVED
 from sph.results import BodyLoads, Fields
 from sph.scene import Body, Motion, Scene, SceneError
-from sph.settings import ArtificialViscosity, DensityDiffusion, LaminarViscosity, Physics, SettingsError
+from sph.settings import ArtificialViscosity, DensityDiffusion, LaminarViscosity, Physics, RiemannSolver, SettingsError
 from sph.solver import Solver
 
 __all__ = [
@@ -31,6 +31,7 @@ __all__ = [
     "LaminarViscosity",
     "Motion",
     "Physics",
+    "RiemannSolver",
     "Profile",
     "REMOVED",
     "Scene",

@@ -27,6 +27,8 @@ from sph.terms import (
     laminar_viscosity,
     monaghan_viscosity,
     pressure_gradient,
+    riemann_continuity,
+    riemann_dissipation,
     xsph_velocity,
 )
 
@@ -50,8 +52,8 @@ def make_eos_kernel(s: Scheme):
 @wp.struct
 class Rates:
     """The interaction sums of particle i: drho/dt [kg/m^3/s], dv/dt without gravity [m/s^2],
-    the largest -mu_ij of the artificial viscosity (for the time step) [m/s] and the XSPH
-    velocity sum [m/s]."""
+    the largest -mu_ij of the artificial viscosity or closing speed of the Riemann solver (the
+    signal speed beyond c0, for the time step) [m/s] and the XSPH velocity sum [m/s]."""
 
     d_rho: float
     a: wp.vec3
@@ -90,6 +92,13 @@ def make_interaction_kernel(s: Scheme):
     fourtakas = s.ddt_fourtakas
     rho0_over_c0sq = s.rho0 / (s.c0 * s.c0)
     laminar = s.laminar
+    riemann = s.riemann
+    limiter = s.riemann_limiter
+    c0 = s.c0
+    rho0 = s.rho0
+    weighs = any(g != 0.0 for g in s.gravity)
+    # the Riemann solver's dissipation replaces the artificial viscosity when alpha is 0
+    artificial = not laminar and not (riemann and s.artificial_alpha == 0.0)
     alpha_c0 = max(s.artificial_alpha, 0.0) * s.c0
     four_nu = 4.0 * s.laminar_nu
     wall_viscosity = s.wall_viscosity
@@ -115,7 +124,14 @@ def make_interaction_kernel(s: Scheme):
         v_ij = d.vi - image_vector(d.vel[j], image)
         m_j = d.mass[j]
         rho_j = d.rho[j]
-        acc.d_rho += continuity(m_j, v_ij, grad_w)
+        if wp.static(riemann):
+            jump = d.press[j] - d.p_i  # p_j - p_i less its hydrostatic part
+            if wp.static(weighs):
+                jump += rho0 * wp.dot(gravity, r_ij)
+            rho_ij = 0.5 * (d.rho_i + rho_j)
+            acc.d_rho += riemann_continuity(d.rho_i, m_j, rho_j, v_ij, jump / (rho_ij * c0), r_ij, wp.max(r, 1.0e-6 * h), grad_w)
+        else:
+            acc.d_rho += continuity(m_j, v_ij, grad_w)
         if wp.static(use_ddt):
             if d.is_fluid and j_fluid:
                 rho_h = float(0.0)
@@ -128,10 +144,14 @@ def make_interaction_kernel(s: Scheme):
             visc = wp.static(wall_viscosity)
             if wp.static(push_only):  # the pair pushes, never pulls (Physics.wall_suction)
                 p_j = wp.max(d.p_i + p_j, 0.0) - d.p_i
+        if wp.static(riemann):
+            du = -wp.dot(v_ij, r_ij) / wp.max(r, 1.0e-6 * h)  # the speed at which the pair closes
+            p_j += visc * riemann_dissipation(limiter, c0, 0.5 * (d.rho_i + rho_j), du)
+            acc.mu_max = wp.max(acc.mu_max, du)
         acc.a += pressure_gradient(m_j, d.p_i, p_j, d.rho_i, rho_j, grad_w)
         if wp.static(laminar):
             acc.a += visc * laminar_viscosity(four_nu, m_j, d.rho_i, rho_j, r_ij, v_ij, grad_w, r2, eta2)
-        else:
+        elif wp.static(artificial):
             rv = wp.dot(v_ij, r_ij)
             if rv < 0.0:
                 mu = h * rv / (r2 + eta2)

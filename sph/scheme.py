@@ -51,6 +51,7 @@ class Scheme:
     mirror_axis: int = -1  # the axis normal to a plane of symmetry; -1: none
     mirror_plane: float = 0.0  # its coordinate [m]
     integrator: str = "symplectic"  # "symplectic" | "leapfrog"
+    riemann_limiter: float = -1.0  # < 0: no Riemann solver; the limiter's eta (1e30 for inf)
 
     @classmethod
     def from_physics(cls, physics: Physics, dim: int, dp: float, moving: bool, tracked: bool, mirror=None) -> "Scheme":
@@ -95,6 +96,7 @@ class Scheme:
             mirror_axis=-1 if mirror is None else int(mirror[0]),
             mirror_plane=0.0 if mirror is None else float(mirror[1]),
             integrator=physics.integrator,
+            riemann_limiter=-1.0 if physics.riemann is None else min(physics.riemann.limiter, 1.0e30),
         )
 
     def __post_init__(self):
@@ -130,6 +132,11 @@ class Scheme:
     def leapfrog(self) -> bool:
         """One rate evaluation a step (kick-drift-kick) instead of the symplectic two."""
         return self.integrator == "leapfrog"
+
+    @property
+    def riemann(self) -> bool:
+        """Pair fluxes from the Riemann solver (:class:`sph.settings.RiemannSolver`)."""
+        return self.riemann_limiter >= 0.0
 
     @property
     def laminar(self) -> bool:

@@ -89,6 +89,51 @@ class DensityDiffusion:
 
 
 @dataclass(frozen=True)
+class RiemannSolver:
+    """Pair fluxes from a linearised Riemann solver with a low-dissipation limiter.
+
+    The weakly compressible SPH of Zhang, Hu & Adams (2017), J. Comput. Phys. 335, 605-620: each
+    pair i-j is a one-dimensional Riemann problem along e_ij = r_ij / |r_ij|, whose acoustic
+    (linearised) solution gives the interface pressure and velocity
+
+        P* = (p_i + p_j) / 2 + beta rho_ij du_ij / 2,
+        v* = (v_i + v_j) / 2 + (p_j - p_i) / (2 rho_ij c0) e_ij,
+
+    with du_ij = (v_j - v_i) . e_ij the speed at which the pair closes, rho_ij the mean density
+    and beta = min(limiter max(du_ij, 0), c0) the low-dissipation limiter (eq. 19): no dissipation
+    for a pair that separates, and one quadratic in du_ij, not linear as Monaghan's artificial
+    viscosity, for a pair that closes slowly. The momentum equation takes
+    dv_i/dt = -2 sum_j m_j P* / (rho_i rho_j) grad_i W_ij and the continuity equation
+    d rho_i/dt = 2 rho_i sum_j (m_j / rho_j) (v_i - v*) . grad_i W_ij, whose pressure term is a
+    density diffusion. Two choices here where the paper leaves room: the pressure jump of v* is
+    taken without its hydrostatic part, p_j - p_i + rho0 g . r_ij, as Fourtakas et al. (2019),
+    Comput. Fluids 190, 346 do for delta-SPH, so that water at rest stays at rest next to walls
+    and free surfaces; and against an Adami wall particle the right state is the wall
+    particle's own (the pressure and density extrapolated by :mod:`sph.walls`, the wall's
+    velocity), its dissipation scaled by :attr:`Physics.wall_viscosity` as the artificial
+    viscosity is. Zhang et al. (2017, section 3.3) mirror the fluid's velocity in the wall
+    instead, which doubles du; for a sheet sliding along a wall of discrete particles at speed
+    V that closing speed along e_ij is of order V towards every wall particle ahead, and its
+    dissipation, of order rho eta V^2, is a friction many times the sheet's dynamic pressure.
+
+    With it, set the artificial viscosity's alpha to 0 (or use :class:`LaminarViscosity` at the
+    water's nu) and the density diffusion off: the solver carries both dissipations.
+
+    Parameters
+    ----------
+    limiter : float
+        The limiter's coefficient eta in beta = min(eta max(du, 0), c0) [-] (the paper's 3);
+        ``math.inf`` takes beta = c0 for every closing pair, the full dissipation of the acoustic
+        solver.
+    """
+
+    limiter: float = 3.0
+
+    def __post_init__(self):
+        _require(isinstance(self.limiter, (int, float)) and not math.isnan(self.limiter) and self.limiter >= 0.0, f"riemann limiter must be a number >= 0 (inf: no limiter) (got {self.limiter!r})")
+
+
+@dataclass(frozen=True)
 class Physics:
     """Settings of the SPH scheme.
 
@@ -115,6 +160,9 @@ class Physics:
         Momentum dissipation.
     density_diffusion : DensityDiffusion or None
         delta-SPH term; None switches it off (the thesis's scheme).
+    riemann : RiemannSolver or None
+        Pair pressure and continuity fluxes from the low-dissipation Riemann solver of Zhang, Hu
+        & Adams (2017); None is the standard symmetric form (Monaghan 1992).
     walls : {"adami", "dbc"}
         ``adami``: Adami, Hu & Adams (2012), J. Comput. Phys. 231, 7057 (pressure extrapolated
         from the fluid, with the wall's acceleration); ``dbc``: dynamic boundary particles of
@@ -193,6 +241,7 @@ class Physics:
     gravity: tuple | None = None
     viscosity: ArtificialViscosity | LaminarViscosity = field(default_factory=ArtificialViscosity)
     density_diffusion: DensityDiffusion | None = field(default_factory=DensityDiffusion)
+    riemann: RiemannSolver | None = None
     walls: str = "adami"
     dbc_steps: int = 1
     xsph: float = 0.0
@@ -225,6 +274,8 @@ class Physics:
         _require(self.gamma >= 1.0, f"gamma must be >= 1 (got {self.gamma})")
         if self.gravity is not None:
             _require(len(self.gravity) == 3 and all(math.isfinite(g) for g in self.gravity), f"gravity must be three finite numbers (got {self.gravity})")
+        _require(self.riemann is None or isinstance(self.riemann, RiemannSolver), f"riemann must be a RiemannSolver or None (got {self.riemann!r})")
+        _require(self.riemann is None or self.walls == "adami", "the Riemann solver needs walls = 'adami': its wall state is the extrapolated one of Adami et al. (2012)")
         _require(self.walls in ("adami", "dbc"), f"walls must be 'adami' or 'dbc' (got {self.walls!r})")
         _require(self.dbc_steps >= 1, f"dbc_steps must be >= 1 (got {self.dbc_steps})")
         _require(0.0 <= self.xsph <= 1.0, f"xsph epsilon must lie in [0, 1] (got {self.xsph})")

@@ -300,7 +300,9 @@ def physics_overrides(overrides):
     overrides : dict or None
         Physics field name -> value. ``density_diffusion`` takes ``false``/``0`` (off, the
         thesis's scheme), ``true`` (delta = 0.1, Fourtakas form), a number (delta, Fourtakas
-        form) or a table ``{delta, form}``; ``density_bounds`` takes a list. The fields a case
+        form) or a table ``{delta, form}``; ``riemann`` takes ``false`` (off, the default),
+        ``true`` (the limiter of Zhang et al. 2017, eta = 3), a number (eta; ``inf`` for none)
+        or a table ``{limiter}``; ``density_bounds`` takes a list. The fields a case
         sets from its own options (:data:`PHYSICS_OWN_KEYS`) and those its set-up fixes
         (:data:`PHYSICS_FIXED_KEYS`) are refused.
 
@@ -319,7 +321,7 @@ def physics_overrides(overrides):
     >>> physics_overrides({"shepard_every": 50, "density_diffusion": False})
     {'shepard_every': 50, 'density_diffusion': None}
     """
-    from sph import DensityDiffusion, Physics
+    from sph import DensityDiffusion, Physics, RiemannSolver
 
     if overrides is None:
         return {}
@@ -334,32 +336,37 @@ def physics_overrides(overrides):
             raise VerifyInputError(f"physics.{key} cannot be overridden: {PHYSICS_FIXED_KEYS[key]}")
         if key not in fields:
             raise VerifyInputError(f"unknown physics setting physics.{key}: known ones are {', '.join(sorted(fields - set(PHYSICS_OWN_KEYS) - set(PHYSICS_FIXED_KEYS)))}")
-        if key == "density_diffusion":
-            value = _density_diffusion(value, DensityDiffusion)
+        if key == "density_diffusion" and value == 0 and not isinstance(value, bool):
+            value = None  # delta = 0: off
+        elif key == "density_diffusion":
+            value = _switched_setting(key, value, DensityDiffusion, "delta", "{delta, form}")
+        elif key == "riemann":
+            value = _switched_setting(key, value, RiemannSolver, "limiter", "{limiter}")
         elif key == "density_bounds" and isinstance(value, list):
             value = tuple(value)
         converted[key] = value
     return converted
 
 
-def _density_diffusion(value, kind):
-    """The ``density_diffusion`` setting from a bool, a number (delta) or a ``{delta, form}`` table."""
-    if value is False or value == 0:
+def _switched_setting(key, value, kind, number_field, table):
+    """A setting that is off or a settings table (``density_diffusion``, ``riemann``) from a bool
+    (false: None, off; true: ``kind``'s defaults), a number (its ``number_field``) or a table."""
+    if value is False:
         return None
     from sph import SettingsError
 
     try:
         if value is True:
             return kind()
-        if isinstance(value, (int, float)):
-            return kind(float(value))
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            return kind(**{number_field: float(value)})
         if isinstance(value, dict):
             return kind(**value)
     except TypeError:
-        raise VerifyInputError(f"physics.density_diffusion takes the keys delta and form (got {sorted(value)})") from None
+        raise VerifyInputError(f"physics.{key} takes the keys {table[1:-1]} (got {sorted(value)})") from None
     except SettingsError as exc:
-        raise VerifyInputError(f"physics.density_diffusion: {exc}") from None
-    raise VerifyInputError(f"physics.density_diffusion must be false, true, a delta or a table {{delta, form}} (got {value!r})")
+        raise VerifyInputError(f"physics.{key}: {exc}") from None
+    raise VerifyInputError(f"physics.{key} must be false, true, a {number_field} or a table {table} (got {value!r})")
 
 
 def physics(walls, u_max, c0_factor, alpha, case=None, overrides=None):
@@ -398,7 +405,7 @@ def effective_physics(physics, dim):
     (``c0_factor`` ``u_max`` where c0 is unset; the engine's gravity of the dimension where
     gravity is unset); the viscosity and the density diffusion are tables with their ``kind``;
     tuples become lists, and settings that stay unset (None: no ``dt_fixed``, no density
-    diffusion) are left out.
+    diffusion, no Riemann solver) are left out.
 
     Parameters
     ----------
@@ -422,7 +429,8 @@ def effective_physics(physics, dim):
 
     def plain(value):
         if dataclasses.is_dataclass(value):
-            return {"kind": type(value).__name__, **{f.name: plain(getattr(value, f.name)) for f in dataclasses.fields(value)}}
+            table = {f.name: plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+            return {"kind": type(value).__name__, **{k: v for k, v in table.items() if v is not None}}
         return list(value) if isinstance(value, tuple) else value
 
     data = {f.name: plain(getattr(physics, f.name)) for f in dataclasses.fields(physics)}

@@ -130,6 +130,14 @@ def test_physics_overrides_reach_the_scheme():
     assert (scheme.walls, scheme.speed_of_sound, scheme.viscosity.alpha) == ("dbc", 200.0, 8e-3)
     assert tank.physics("adami", 20.0, 10.0, 0.1, None, tank.physics_overrides({"density_diffusion": {"delta": 0.05, "form": "molteni"}})).density_diffusion.form == "molteni"
     assert tank.physics("adami", 20.0, 10.0, 0.1, None, tank.physics_overrides({"density_diffusion": 0.2})).density_diffusion.delta == 0.2
+    assert tank.physics("adami", 20.0, 10.0, 0.0, None, tank.physics_overrides({"riemann": True})).riemann.limiter == 3.0
+    assert tank.physics("adami", 20.0, 10.0, 0.0, None, tank.physics_overrides({"riemann": 1.5})).riemann.limiter == 1.5
+    assert tank.physics("adami", 20.0, 10.0, 0.0, None, tank.physics_overrides({"riemann": {"limiter": float("inf")}})).riemann.limiter == float("inf")
+    assert tank.physics("adami", 20.0, 10.0, 0.0, None, tank.physics_overrides({"riemann": False})).riemann is None
+    with pytest.raises(VerifyInputError, match="physics.riemann: riemann limiter must be a number >= 0"):
+        tank.physics_overrides({"riemann": -1.0})
+    with pytest.raises(VerifyInputError, match="the Riemann solver needs walls = 'adami'"):
+        tank.physics("dbc", 20.0, 10.0, 0.0, None, tank.physics_overrides({"riemann": True}))
     with pytest.raises(VerifyInputError, match="physics.c0_factor is set by the case: use c0_factor"):
         tank.physics_overrides({"c0_factor": 5})
     with pytest.raises(VerifyInputError, match="dbc_steps must be >= 1"):

@@ -1,0 +1,116 @@
+"""The Riemann-solver fluxes of Zhang, Hu & Adams (2017) (:class:`sph.RiemannSolver`).
+
+Each test holds the scheme to a property it has exactly: the limiter's shape on a single
+closing pair (no dissipation apart, quadratic in the closing speed below c0 / eta, linear
+above), the continuity flux that conserves the total volume pair by pair, hydrostatic rest in
+a tank, and the conservation of momentum and angular momentum with an energy that never grows
+on a free rotating patch.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from sph import ArtificialViscosity, Physics, RiemannSolver, Scene, Solver
+from tests.sph.scenes import hydrostatic_scene, lattice
+
+DP = 0.02
+C0 = 20.0
+INVISCID = dict(c0=C0, gravity=(0.0, 0.0, 0.0), viscosity=ArtificialViscosity(0.0), density_diffusion=None)
+
+
+def _pair_rates(riemann, closing_speed, densities=(1000.0, 1000.0)):
+    """(dv/dt, drho/dt) of two fluid particles a spacing apart on x, closing at ``closing_speed``."""
+    pts = np.array([[0.0, 0.0], [DP, 0.0]])
+    vel = np.array([[0.5 * closing_speed, 0.0], [-0.5 * closing_speed, 0.0]])
+    scene = Scene(dim=2, dp=DP, domain_lo=(-0.1, -0.1), domain_hi=(0.1, 0.1))
+    scene.add_fluid(pts, vel, densities=np.array(densities))
+    solver = Solver(scene, Physics(**INVISCID, riemann=riemann), device="cpu")
+    solver.cells.sort(solver.pos, solver.kind, solver._sorted, solver.health_count, solver.health_first)
+    solver._evaluate_rates()
+    order = np.argsort(solver.pid.numpy())
+    return solver.acc.numpy()[order, :2], solver.drho.numpy()[order], solver.mass.numpy()[order]
+
+
+def test_a_pair_at_equal_pressure_feels_only_the_limited_dissipation():
+    eta = 3.0
+    slow = C0 / eta / 8  # beta = eta du below c0 / eta: a pressure quadratic in du
+    a1, _, _ = _pair_rates(RiemannSolver(eta), slow)
+    a2, _, _ = _pair_rates(RiemannSolver(eta), 2 * slow)
+    assert a1[0, 0] < 0.0 < a1[1, 0]  # the closing pair is pushed apart
+    np.testing.assert_allclose(a2[0, 0] / a1[0, 0], 4.0, rtol=1e-4)
+    fast = 2 * C0 / eta  # beta = c0 above: linear in du
+    a3, _, _ = _pair_rates(RiemannSolver(eta), fast)
+    a4, _, _ = _pair_rates(RiemannSolver(eta), 2 * fast)
+    np.testing.assert_allclose(a4[0, 0] / a3[0, 0], 2.0, rtol=1e-4)
+    # limiter inf is the full acoustic dissipation beta = c0, linear at every speed
+    b1, _, _ = _pair_rates(RiemannSolver(math.inf), slow)
+    b2, _, _ = _pair_rates(RiemannSolver(math.inf), 2 * slow)
+    np.testing.assert_allclose(b2[0, 0] / b1[0, 0], 2.0, rtol=1e-4)
+    np.testing.assert_allclose(b1[0, 0] / a1[0, 0], C0 / (eta * slow), rtol=1e-4)
+    # a separating pair at equal pressure feels nothing; the pair force is antisymmetric
+    sep, _, _ = _pair_rates(RiemannSolver(eta), -slow)
+    assert np.abs(sep).max() == 0.0
+    np.testing.assert_allclose(a3[0], -a3[1], rtol=1e-6)
+
+
+def test_the_continuity_flux_diffuses_density_and_conserves_volume():
+    rho = (1000.0, 1010.0)  # the second particle denser, at higher pressure, both at rest
+    _, drho, m = _pair_rates(RiemannSolver(), 0.0, densities=rho)
+    assert drho[0] > 0.0 > drho[1]  # density flows from the denser to the lighter one
+    volume_rates = m / np.array(rho) ** 2 * drho  # dV_i/dt = -(m_i / rho_i^2) drho_i/dt
+    assert abs(volume_rates.sum()) < 1e-5 * abs(volume_rates[0])  # float32 rates
+    _, standard, _ = _pair_rates(None, 0.0, densities=rho)
+    assert np.abs(standard).max() == 0.0  # the standard continuity sees no velocity difference
+
+
+def test_hydrostatic_tank_stays_at_rest():
+    scene, c0 = hydrostatic_scene(2, 0.02, depth=0.2, width=0.2)
+    physics = Physics(c0=c0, viscosity=ArtificialViscosity(0.0), density_diffusion=None, riemann=RiemannSolver())
+    solver = Solver(scene, physics, device="cpu")
+    solver.run(0.3)
+    f = solver.fields()
+    g, depth = 9.81, 0.2
+    speed = np.linalg.norm(f.velocity[f.fluid], axis=1)
+    assert speed.max() < 0.02 * np.sqrt(g * depth)  # spurious velocity under 2 % of sqrt(g H)
+    y = f.position[f.fluid, 1]
+    deep = y < 0.25 * depth
+    p_exact = 1000.0 * g * (depth - y[deep])
+    # the pressure of the deepest quarter against rho g (H - y), within 3 % of rho g H
+    assert np.abs(f.pressure[f.fluid][deep] - p_exact).max() < 0.03 * 1000.0 * g * depth
+
+
+@pytest.mark.parametrize("limiter", [3.0, math.inf])
+def test_free_rotating_patch_keeps_its_momenta_and_never_gains_energy(limiter):
+    omega, side = 10.0, 0.2
+    pts = lattice((-side / 2, -side / 2), (side / 2, side / 2), DP)
+    scene = Scene(dim=2, dp=DP, domain_lo=(-1.0, -1.0), domain_hi=(1.0, 1.0))
+    scene.add_fluid(pts, velocities=np.stack([-omega * pts[:, 1] + 0.3, omega * pts[:, 0]], axis=1))
+    solver = Solver(scene, Physics(**INVISCID, riemann=RiemannSolver(limiter)), device="cpu")
+    gamma = 7.0
+    b = 1000.0 * C0**2 / gamma
+
+    def momenta_energy():
+        f = solver.fields()
+        m, x, v, rho = f.mass, f.position, f.velocity, f.density
+        # Tait's internal energy e(rho) = integral of p / rho^2 from rho0 to rho
+        e = b * ((rho ** (gamma - 1) / 1000.0**gamma) / (gamma - 1) + 1 / rho) - b * (1 / (1000.0 * (gamma - 1)) + 1 / 1000.0)
+        p_lin = (m[:, None] * v).sum(0)
+        l_ang = (m * (x[:, 0] * v[:, 1] - x[:, 1] * v[:, 0])).sum()
+        return p_lin, l_ang, (m * (0.5 * (v**2).sum(1) + e)).sum()
+
+    p0, l0, e0 = momenta_energy()
+    energies = [e0]
+    for k in range(1, 4):
+        solver.run(0.05 * k)
+        p, l_ang, e = momenta_energy()
+        energies.append(e)
+        np.testing.assert_allclose(p, p0, rtol=0, atol=1e-5 * np.abs(p0).max())
+        # the linear motion carries angular momentum about the origin too: compare the total
+        assert abs(l_ang - l0) < 1e-5 * abs(l0)
+    # the inviscid scheme without dissipation keeps the energy to 0.3 % over this time (measured:
+    # + 0.05 % at 0.1 s, + 0.3 % at 0.3 s, the time integration's error); the solver's terms only
+    # take energy out, so the energy may not grow beyond that
+    assert all(b_ <= a * 1.003 for a, b_ in zip(energies, energies[1:])), energies
+    assert energies[-1] < energies[0]
