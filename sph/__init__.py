@@ -14,7 +14,7 @@ from sph.inlets import Inlet, InletError, Profile
 from sph.kinds import FLUID, INLET_FIRST, REMOVED
 from sph.results import BodyLoads, Fields
 from sph.scene import Body, Motion, Scene, SceneError
-from sph.settings import ArtificialViscosity, DensityDiffusion, LaminarViscosity, Physics, RiemannSolver, SettingsError
+from sph.settings import ArtificialViscosity, DensityDiffusion, LaminarViscosity, ParticleShifting, Physics, RiemannSolver, SettingsError
 from sph.solver import Solver
 
 __all__ = [
@@ -30,6 +30,7 @@ __all__ = [
     "InletError",
     "LaminarViscosity",
     "Motion",
+    "ParticleShifting",
     "Physics",
     "RiemannSolver",
     "Profile",

@@ -14,6 +14,22 @@ from sph.mirror import mirror_functions
 from sph.settings import ArtificialViscosity, Physics
 
 
+def _shifting_fields(physics: Physics, dp: float) -> dict:
+    """The Scheme fields of :attr:`Physics.shifting`: its coefficient CFL Ma (2h)^2 [m^2] with
+    Ma = u_max / c0 (1 / c0_factor where only c0 is set), and its constants."""
+    shift = physics.shifting
+    if shift is None:
+        return {}
+    mach = physics.u_max / physics.speed_of_sound if physics.u_max is not None else 1.0 / physics.c0_factor
+    return dict(
+        shift_coefficient=physics.cfl * mach * (2.0 * physics.h_over_dp * dp) ** 2,
+        shift_tensile=shift.tensile,
+        shift_exponent=shift.exponent,
+        shift_surface=shift.surface,
+        shift_bulk=shift.bulk,
+    )
+
+
 @dataclass(frozen=True)
 class Scheme:
     dim: int
@@ -51,6 +67,11 @@ class Scheme:
     mirror_axis: int = -1  # the axis normal to a plane of symmetry; -1: none
     mirror_plane: float = 0.0  # its coordinate [m]
     integrator: str = "symplectic"  # "symplectic" | "leapfrog"
+    shift_coefficient: float = 0.0  # CFL Ma (2h)^2 [m^2]; 0: no particle shifting
+    shift_tensile: float = 0.2
+    shift_exponent: int = 4
+    shift_surface: float = 0.4
+    shift_bulk: float = 0.75
     riemann_limiter: float = -1.0  # < 0: no Riemann solver; the limiter's eta (1e30 for inf)
 
     @classmethod
@@ -96,6 +117,7 @@ class Scheme:
             mirror_axis=-1 if mirror is None else int(mirror[0]),
             mirror_plane=0.0 if mirror is None else float(mirror[1]),
             integrator=physics.integrator,
+            **_shifting_fields(physics, dp),
             riemann_limiter=-1.0 if physics.riemann is None else min(physics.riemann.limiter, 1.0e30),
         )
 
@@ -132,6 +154,11 @@ class Scheme:
     def leapfrog(self) -> bool:
         """One rate evaluation a step (kick-drift-kick) instead of the symplectic two."""
         return self.integrator == "leapfrog"
+
+    @property
+    def shifting(self) -> bool:
+        """Particle shifting after every step (:mod:`sph.shifting`)."""
+        return self.shift_coefficient > 0.0
 
     @property
     def riemann(self) -> bool:

@@ -100,7 +100,7 @@ class RiemannSolver:
         v* = (v_i + v_j) / 2 + (p_j - p_i) / (2 rho_ij c0) e_ij,
 
     with du_ij = (v_j - v_i) . e_ij the speed at which the pair closes, rho_ij the mean density
-    and beta = min(limiter max(du_ij, 0), c0) the low-dissipation limiter (eq. 19): no dissipation
+    and beta = min(limiter max(du_ij, 0), c0) the low-dissipation limiter: no dissipation
     for a pair that separates, and one quadratic in du_ij, not linear as Monaghan's artificial
     viscosity, for a pair that closes slowly. The momentum equation takes
     dv_i/dt = -2 sum_j m_j P* / (rho_i rho_j) grad_i W_ij and the continuity equation
@@ -111,7 +111,7 @@ class RiemannSolver:
     and free surfaces; and against an Adami wall particle the right state is the wall
     particle's own (the pressure and density extrapolated by :mod:`sph.walls`, the wall's
     velocity), its dissipation scaled by :attr:`Physics.wall_viscosity` as the artificial
-    viscosity is. Zhang et al. (2017, section 3.3) mirror the fluid's velocity in the wall
+    viscosity is. Zhang et al. (2017) mirror the fluid's velocity in the wall
     instead, which doubles du; for a sheet sliding along a wall of discrete particles at speed
     V that closing speed along e_ij is of order V towards every wall particle ahead, and its
     dissipation, of order rho eta V^2, is a friction many times the sheet's dynamic pressure.
@@ -131,6 +131,39 @@ class RiemannSolver:
 
     def __post_init__(self):
         _require(isinstance(self.limiter, (int, float)) and not math.isnan(self.limiter) and self.limiter >= 0.0, f"riemann limiter must be a number >= 0 (inf: no limiter) (got {self.limiter!r})")
+
+
+@dataclass(frozen=True)
+class ParticleShifting:
+    """Particle shifting with free-surface detection, the PST of delta-plus-SPH.
+
+    Sun, Colagrossi, Marrone & Zhang (2017), Comput. Methods Appl. Mech. Eng. 315, 25-49: each step
+    every fluid particle moves by dr_i = -CFL Ma (2h)^2 sum_j [1 + R (W_ij / W(dp))^n] grad_i W_ij V_j,
+    along the free surface only where the smallest eigenvalue lambda of its moment matrix lies in
+    [``surface``, ``bulk``], not at all below ``surface`` (see :mod:`sph.shifting`). Ma is
+    u_max / c0 (1 / c0_factor where only c0 is set: the c0 = k U_max rule).
+
+    Parameters
+    ----------
+    tensile : float
+        R of the tensile term [-] (the paper's 0.2).
+    exponent : int
+        n of the tensile term [-] (the paper's 4).
+    surface : float
+        lambda below which a particle is a splash and is not shifted [-] (the paper's 0.4).
+    bulk : float
+        lambda above which a particle is in the bulk and is shifted fully [-] (the paper's 0.75).
+    """
+
+    tensile: float = 0.2
+    exponent: int = 4
+    surface: float = 0.4
+    bulk: float = 0.75
+
+    def __post_init__(self):
+        _require(math.isfinite(self.tensile) and self.tensile >= 0.0, f"shifting tensile must be >= 0 (got {self.tensile})")
+        _require(isinstance(self.exponent, int) and self.exponent >= 1, f"shifting exponent must be a whole number >= 1 (got {self.exponent!r})")
+        _require(0.0 <= self.surface <= self.bulk <= 1.0, f"shifting thresholds must satisfy 0 <= surface <= bulk <= 1 (got {self.surface}, {self.bulk})")
 
 
 @dataclass(frozen=True)
@@ -163,6 +196,9 @@ class Physics:
     riemann : RiemannSolver or None
         Pair pressure and continuity fluxes from the low-dissipation Riemann solver of Zhang, Hu
         & Adams (2017); None is the standard symmetric form (Monaghan 1992).
+    shifting : ParticleShifting or None
+        Particle shifting with free-surface detection of delta-plus-SPH (Sun et al. 2017) after
+        every step; None: none.
     walls : {"adami", "dbc"}
         ``adami``: Adami, Hu & Adams (2012), J. Comput. Phys. 231, 7057 (pressure extrapolated
         from the fluid, with the wall's acceleration); ``dbc``: dynamic boundary particles of
@@ -242,6 +278,7 @@ class Physics:
     viscosity: ArtificialViscosity | LaminarViscosity = field(default_factory=ArtificialViscosity)
     density_diffusion: DensityDiffusion | None = field(default_factory=DensityDiffusion)
     riemann: RiemannSolver | None = None
+    shifting: ParticleShifting | None = None
     walls: str = "adami"
     dbc_steps: int = 1
     xsph: float = 0.0
@@ -276,6 +313,7 @@ class Physics:
             _require(len(self.gravity) == 3 and all(math.isfinite(g) for g in self.gravity), f"gravity must be three finite numbers (got {self.gravity})")
         _require(self.riemann is None or isinstance(self.riemann, RiemannSolver), f"riemann must be a RiemannSolver or None (got {self.riemann!r})")
         _require(self.riemann is None or self.walls == "adami", "the Riemann solver needs walls = 'adami': its wall state is the extrapolated one of Adami et al. (2012)")
+        _require(self.shifting is None or isinstance(self.shifting, ParticleShifting), f"shifting must be a ParticleShifting or None (got {self.shifting!r})")
         _require(self.walls in ("adami", "dbc"), f"walls must be 'adami' or 'dbc' (got {self.walls!r})")
         _require(self.dbc_steps >= 1, f"dbc_steps must be >= 1 (got {self.dbc_steps})")
         _require(0.0 <= self.xsph <= 1.0, f"xsph epsilon must lie in [0, 1] (got {self.xsph})")

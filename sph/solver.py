@@ -32,6 +32,7 @@ from sph.results import BodyLoads, Fields
 from sph.scene import Scene, SceneError
 from sph.scheme import Scheme
 from sph.settings import Physics
+from sph.shifting import make_shifting_kernels
 from sph.turbulence import make_sps_stress_kernel
 from sph.walls import make_adami_wall_kernel
 
@@ -168,6 +169,11 @@ class Solver:
         dummy_m33 = wp.zeros(1, dtype=wp.mat33, device=dev)
         self.correction = wp.zeros(self.n, dtype=wp.mat33, device=dev) if s.kernel_correction else dummy_m33
         self.sps_stress = wp.zeros(self.n, dtype=wp.mat33, device=dev) if s.sps else dummy_m33
+        if s.shifting:  # the surface indicator, inverse moment matrix, raw shift and moved positions
+            self.shift_lambda = wp.zeros(self.n, dtype=f32, device=dev)
+            self.shift_moment_inv = wp.zeros(self.n, dtype=wp.mat33, device=dev)
+            self.shift_sum = wp.zeros(self.n, dtype=v3, device=dev)
+            self.shifted_pos = wp.zeros(self.n, dtype=wp.vec3d, device=dev)
         # the arrays that follow the particles when they are sorted
         self._sorted = [self.vel, self.rho, self.mass, self.pid]
         if s.leapfrog:
@@ -233,9 +239,10 @@ class Solver:
         self.k_shepard = make_shepard_kernel(s) if s.shepard_every > 0 else None
         self.k_correction = make_kernel_correction_kernel(s) if s.kernel_correction else None
         self.k_sps = make_sps_stress_kernel(s) if s.sps else None
+        self.k_shifting = make_shifting_kernels(s) if s.shifting else None
         self.k_reflect = make_reflection_kernel(*self.scene.mirror, s.leapfrog) if self.scene.mirror is not None else None
         # kernels launched from several threads are loaded (compiled) once, up front
-        for kernel in (self.k_interaction, self.k_wall, self.k_correction, self.k_sps):
+        for kernel in (self.k_interaction, self.k_wall, self.k_correction, self.k_sps, *(self.k_shifting or ())):
             if kernel is not None and self._pool is not None:
                 kernel.module.load(self.device)
 
@@ -327,12 +334,26 @@ class Solver:
             self._launch(self.k_reflect, [self.kind, self.pos, self.vel, half])
 
     def step(self):
-        """One time step of the scheme's integrator, then the bookkeeping every step shares."""
+        """One time step of the scheme's integrator, the particle shifting, then the bookkeeping
+        every step shares."""
         if self.scheme.leapfrog:
             self._leapfrog_step()
         else:
             self._symplectic_step()
+        self._shift()
         self._close_step()
+
+    def _shift(self):
+        """Particle shifting (:mod:`sph.shifting`): the surface indicator and the raw shift,
+        then the move, written to a copy so no particle reads a neighbour's shifted position."""
+        if self.k_shifting is None:
+            return
+        sums, move = self.k_shifting
+        fields = [self.pos, self.rho, self.mass, self.kind, *self._neighbour_args(), self.shift_lambda, self.shift_moment_inv, self.shift_sum]
+        self._launch_neighbour_loop(sums, fields, self.n_boundary, self.n)
+        self._launch_neighbour_loop(move, [*fields, self.shifted_pos], self.n_boundary, self.n)
+        count = self.n - self.n_boundary
+        wp.copy(self.pos, self.shifted_pos, dest_offset=self.n_boundary, src_offset=self.n_boundary, count=count)
 
     def _symplectic_step(self):
         """Sort by cell, rates at n, dt, predictor, rates at n+1/2, corrector (and reflection at

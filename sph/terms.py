@@ -75,8 +75,7 @@ def xsph_velocity(m_j: float, rho_i: float, rho_j: float, v_ij: wp.vec3, w: floa
 @wp.func
 def riemann_dissipation(limiter: float, c0: float, rho_ij: float, du: float):
     """2 P* - (p_i + p_j) = beta rho_ij du [Pa], the dissipative part of the interface pressure of
-    :class:`sph.settings.RiemannSolver` (Zhang, Hu & Adams 2017, J. Comput. Phys. 335, 605, eqs.
-    17 and 19): du [m/s] is the speed at which the pair closes, rho_ij the mean density and
+    :class:`sph.settings.RiemannSolver` (Zhang, Hu & Adams 2017, J. Comput. Phys. 335, 605): du [m/s] is the speed at which the pair closes, rho_ij the mean density and
     beta = min(limiter max(du, 0), c0)."""
     beta = wp.min(limiter * wp.max(du, 0.0), c0)
     return beta * rho_ij * du
@@ -86,6 +85,6 @@ def riemann_dissipation(limiter: float, c0: float, rho_ij: float, du: float):
 def riemann_continuity(rho_i: float, m_j: float, rho_j: float, v_ij: wp.vec3, jump_over_rho_c: float, r_ij: wp.vec3, r: float, grad_w: wp.vec3):
     """d rho_i/dt += 2 rho_i (m_j / rho_j) (v_i - v*) . grad_i W_ij with the interface velocity
     v* = (v_i + v_j) / 2 + (p_j - p_i) / (2 rho_ij c0) e_ij of the acoustic Riemann solver (Zhang,
-    Hu & Adams 2017, eqs. 9 and 17); ``jump_over_rho_c`` = (p_j - p_i) / (rho_ij c0) [m/s] and
+    Hu & Adams 2017); ``jump_over_rho_c`` = (p_j - p_i) / (rho_ij c0) [m/s] and
     e_ij = r_ij / r."""
     return rho_i * m_j / rho_j * wp.dot(v_ij - (jump_over_rho_c / r) * r_ij, grad_w)

@@ -286,7 +286,7 @@ def tank_scene(dim, dp, region_hi, fluid_lo, fluid_hi, headroom, physics):
     return scene
 
 
-PHYSICS_OWN_KEYS = {"walls": "walls", "viscosity": "alpha", "c0": "c0_factor", "u_max": "c0_factor", "c0_factor": "c0_factor"}
+PHYSICS_OWN_KEYS = {"walls": "walls", "c0": "c0_factor", "u_max": "c0_factor", "c0_factor": "c0_factor"}
 """Physics fields a case sets from its own options, with the option to use instead."""
 PHYSICS_FIXED_KEYS = {"gravity": "the case's set-up and reference fix gravity (none on the jets and buckets, the engine's on the tanks)"}
 """Physics fields no case lets a user change, with the reason: every case's reference assumes them."""
@@ -302,7 +302,11 @@ def physics_overrides(overrides):
         thesis's scheme), ``true`` (delta = 0.1, Fourtakas form), a number (delta, Fourtakas
         form) or a table ``{delta, form}``; ``riemann`` takes ``false`` (off, the default),
         ``true`` (the limiter of Zhang et al. 2017, eta = 3), a number (eta; ``inf`` for none)
-        or a table ``{limiter}``; ``density_bounds`` takes a list. The fields a case
+        or a table ``{limiter}``; ``shifting`` takes ``false``, ``true`` (the particle
+        shifting of Sun et al. 2017) or a table ``{tensile, exponent, surface, bulk}``;
+        ``viscosity`` takes a table ``{nu, sps}``, the laminar
+        viscosity (:class:`sph.LaminarViscosity`) in place of the case's artificial one (whose
+        ``alpha`` is the case's own option); ``density_bounds`` takes a list. The fields a case
         sets from its own options (:data:`PHYSICS_OWN_KEYS`) and those its set-up fixes
         (:data:`PHYSICS_FIXED_KEYS`) are refused.
 
@@ -321,7 +325,7 @@ def physics_overrides(overrides):
     >>> physics_overrides({"shepard_every": 50, "density_diffusion": False})
     {'shepard_every': 50, 'density_diffusion': None}
     """
-    from sph import DensityDiffusion, Physics, RiemannSolver
+    from sph import DensityDiffusion, ParticleShifting, Physics, RiemannSolver
 
     if overrides is None:
         return {}
@@ -342,6 +346,10 @@ def physics_overrides(overrides):
             value = _switched_setting(key, value, DensityDiffusion, "delta", "{delta, form}")
         elif key == "riemann":
             value = _switched_setting(key, value, RiemannSolver, "limiter", "{limiter}")
+        elif key == "shifting":
+            value = _switched_setting(key, value, ParticleShifting, None, "{tensile, exponent, surface, bulk}")
+        elif key == "viscosity":
+            value = _laminar_viscosity(value)
         elif key == "density_bounds" and isinstance(value, list):
             value = tuple(value)
         converted[key] = value
@@ -349,8 +357,9 @@ def physics_overrides(overrides):
 
 
 def _switched_setting(key, value, kind, number_field, table):
-    """A setting that is off or a settings table (``density_diffusion``, ``riemann``) from a bool
-    (false: None, off; true: ``kind``'s defaults), a number (its ``number_field``) or a table."""
+    """A setting that is off or a settings table (``density_diffusion``, ``riemann``,
+    ``shifting``) from a bool (false: None, off; true: ``kind``'s defaults), a number (its
+    ``number_field``, where it has one) or a table."""
     if value is False:
         return None
     from sph import SettingsError
@@ -358,7 +367,7 @@ def _switched_setting(key, value, kind, number_field, table):
     try:
         if value is True:
             return kind()
-        if isinstance(value, (int, float)) and not isinstance(value, bool):
+        if isinstance(value, (int, float)) and not isinstance(value, bool) and number_field is not None:
             return kind(**{number_field: float(value)})
         if isinstance(value, dict):
             return kind(**value)
@@ -366,7 +375,22 @@ def _switched_setting(key, value, kind, number_field, table):
         raise VerifyInputError(f"physics.{key} takes the keys {table[1:-1]} (got {sorted(value)})") from None
     except SettingsError as exc:
         raise VerifyInputError(f"physics.{key}: {exc}") from None
-    raise VerifyInputError(f"physics.{key} must be false, true, a {number_field} or a table {table} (got {value!r})")
+    number = f", a {number_field}" if number_field is not None else ""
+    raise VerifyInputError(f"physics.{key} must be false, true{number} or a table {table} (got {value!r})")
+
+
+def _laminar_viscosity(value):
+    """The ``viscosity`` setting: a table ``{nu, sps}`` of :class:`sph.LaminarViscosity`."""
+    from sph import LaminarViscosity, SettingsError
+
+    if not isinstance(value, dict):
+        raise VerifyInputError(f"physics.viscosity must be a table {{nu, sps}} of the laminar viscosity: the artificial viscosity is set by alpha (got {value!r})")
+    try:
+        return LaminarViscosity(**value)
+    except TypeError:
+        raise VerifyInputError(f"physics.viscosity takes the keys nu, sps (got {sorted(value)})") from None
+    except SettingsError as exc:
+        raise VerifyInputError(f"physics.viscosity: {exc}") from None
 
 
 def physics(walls, u_max, c0_factor, alpha, case=None, overrides=None):

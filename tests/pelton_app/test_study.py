@@ -134,6 +134,12 @@ def test_physics_overrides_reach_the_scheme():
     assert tank.physics("adami", 20.0, 10.0, 0.0, None, tank.physics_overrides({"riemann": 1.5})).riemann.limiter == 1.5
     assert tank.physics("adami", 20.0, 10.0, 0.0, None, tank.physics_overrides({"riemann": {"limiter": float("inf")}})).riemann.limiter == float("inf")
     assert tank.physics("adami", 20.0, 10.0, 0.0, None, tank.physics_overrides({"riemann": False})).riemann is None
+    assert tank.physics("adami", 20.0, 10.0, 0.1, None, tank.physics_overrides({"shifting": True})).shifting.bulk == 0.75
+    assert tank.physics("adami", 20.0, 10.0, 0.1, None, tank.physics_overrides({"shifting": {"tensile": 0.0}})).shifting.tensile == 0.0
+    with pytest.raises(VerifyInputError, match=r"physics.shifting must be false, true or a table \{tensile"):
+        tank.physics_overrides({"shifting": 0.5})
+    laminar = tank.physics("adami", 20.0, 10.0, 0.0, None, tank.physics_overrides({"viscosity": {"nu": 1e-6, "sps": True}})).viscosity
+    assert (type(laminar).__name__, laminar.nu, laminar.sps) == ("LaminarViscosity", 1e-6, True)
     with pytest.raises(VerifyInputError, match="physics.riemann: riemann limiter must be a number >= 0"):
         tank.physics_overrides({"riemann": -1.0})
     with pytest.raises(VerifyInputError, match="the Riemann solver needs walls = 'adami'"):
