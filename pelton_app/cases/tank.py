@@ -325,7 +325,7 @@ def physics_overrides(overrides):
     >>> physics_overrides({"shepard_every": 50, "density_diffusion": False})
     {'shepard_every': 50, 'density_diffusion': None}
     """
-    from sph import DensityDiffusion, ParticleShifting, Physics, RiemannSolver
+    from sph import Physics
 
     if overrides is None:
         return {}
@@ -340,20 +340,27 @@ def physics_overrides(overrides):
             raise VerifyInputError(f"physics.{key} cannot be overridden: {PHYSICS_FIXED_KEYS[key]}")
         if key not in fields:
             raise VerifyInputError(f"unknown physics setting physics.{key}: known ones are {', '.join(sorted(fields - set(PHYSICS_OWN_KEYS) - set(PHYSICS_FIXED_KEYS)))}")
-        if key == "density_diffusion" and value == 0 and not isinstance(value, bool):
-            value = None  # delta = 0: off
-        elif key == "density_diffusion":
-            value = _switched_setting(key, value, DensityDiffusion, "delta", "{delta, form}")
-        elif key == "riemann":
-            value = _switched_setting(key, value, RiemannSolver, "limiter", "{limiter}")
-        elif key == "shifting":
-            value = _switched_setting(key, value, ParticleShifting, None, "{tensile, exponent, surface, bulk}")
-        elif key == "viscosity":
-            value = _laminar_viscosity(value)
-        elif key == "density_bounds" and isinstance(value, list):
-            value = tuple(value)
-        converted[key] = value
+        converted[key] = _physics_value(key, value)
     return converted
+
+
+def _physics_value(key, value):
+    """The :class:`sph.Physics` value of field ``key`` from its plain (TOML/JSON) form."""
+    from sph import DensityDiffusion, ParticleShifting, RiemannSolver
+
+    if key == "density_diffusion" and value == 0 and not isinstance(value, bool):
+        return None  # delta = 0: off
+    if key == "density_diffusion":
+        return _switched_setting(key, value, DensityDiffusion, "delta", "{delta, form}")
+    if key == "riemann":
+        return _switched_setting(key, value, RiemannSolver, "limiter", "{limiter}")
+    if key == "shifting":
+        return _switched_setting(key, value, ParticleShifting, None, "{tensile, exponent, surface, bulk}")
+    if key == "viscosity":
+        return _laminar_viscosity(value)
+    if key == "density_bounds" and isinstance(value, list):
+        return tuple(value)
+    return value
 
 
 def _switched_setting(key, value, kind, number_field, table):
@@ -401,7 +408,8 @@ def physics(walls, u_max, c0_factor, alpha, case=None, overrides=None):
     with delta = 0.1, CFL 0.2) are :class:`sph.Physics`' own; the case's options set the wall
     condition, the speed of sound c0 = ``c0_factor`` ``u_max`` and the Monaghan artificial
     viscosity ``alpha``; ``case`` is the case's ``PHYSICS`` mapping (its deviations from the
-    defaults, as data) and ``overrides`` the output of :func:`physics_overrides`.
+    defaults, as data in the plain form of a case file's ``[physics]`` table, e.g.
+    ``"riemann": True``) and ``overrides`` the output of :func:`physics_overrides`.
 
     Raises
     ------
@@ -417,7 +425,8 @@ def physics(walls, u_max, c0_factor, alpha, case=None, overrides=None):
     from sph import ArtificialViscosity, Physics, SettingsError
 
     try:
-        return Physics(u_max=u_max, c0_factor=c0_factor, viscosity=ArtificialViscosity(alpha), walls=walls).replace(**(case or {})).replace(**(overrides or {}))
+        deviations = {key: _physics_value(key, value) for key, value in (case or {}).items()}
+        return Physics(u_max=u_max, c0_factor=c0_factor, viscosity=ArtificialViscosity(alpha), walls=walls).replace(**deviations).replace(**(overrides or {}))
     except SettingsError as exc:
         raise VerifyInputError(str(exc)) from None
 

@@ -25,10 +25,12 @@ the exit gate and settled):
   wetted length (:func:`analysis.vane.boundary_layer_speed_ratio`, water at 20 °C).
 
 Scheme: :class:`sph.Physics`' defaults (:func:`pelton_app.cases.tank.physics`) with
-c0 = ``c0_factor`` V, artificial viscosity ``alpha``, the bucket cases' wall settings (the walls
-push and never pull, free-slip for the viscosity: :data:`pelton_app.cases.bucket_scene.WALL_SETTINGS`)
-and no gravity (:data:`PHYSICS`), so that what the vane shows of the film carries over to the
-buckets.
+c0 = ``c0_factor`` V, the bucket cases' wall settings (the walls push and never pull, free-slip
+for the viscosity: :data:`pelton_app.cases.bucket_scene.WALL_SETTINGS`), no gravity, and the
+low-dissipation scheme chosen on this case (:data:`PHYSICS`): the Riemann fluxes with no
+artificial viscosity (``alpha`` = 0) and no delta-SPH. ``alpha`` and ``physics`` put any other
+scheme on the same vane (e.g. ``alpha = 0.1``, ``physics = {"riemann": False,
+"density_diffusion": True}``, the bucket cases' scheme).
 
 References
 ----------
@@ -78,10 +80,17 @@ WINDOW = (2.0, 4.0)
 """Interval of t/T over which the outflow and the force are averaged [-]."""
 OUTPUT_DT = 0.05
 """Write interval in transit times [-]."""
-ALPHA = 0.1
-"""Artificial viscosity coefficient [-] (the bucket cases' value)."""
-PHYSICS = {**bucket_scene.WALL_SETTINGS, "gravity": (0.0, 0.0, 0.0)}
-"""The case's deviations from :class:`sph.Physics`' defaults: the bucket cases' walls, no gravity."""
+ALPHA = 0.0
+"""Artificial viscosity coefficient [-]: none, the Riemann fluxes carry the dissipation."""
+PHYSICS = {**bucket_scene.WALL_SETTINGS, "gravity": (0.0, 0.0, 0.0), "riemann": True, "density_diffusion": False}
+"""The case's deviations from :class:`sph.Physics`' defaults: the bucket cases' walls, no
+gravity, and the low-dissipation scheme chosen on this case (docs/validation.md, "Vane"): the
+Riemann fluxes of Zhang, Hu & Adams (2017) with their limiter and no delta-SPH (their continuity
+flux diffuses the density). In 2D the sheet keeps 0.843, 0.971 and 1.007 of its speed at
+jet/dp = 5, 10 and 20 with it, against 0.842, 0.917 and 0.962 with the bucket cases' alpha = 0.1
+and delta-SPH, in as many steps (17.8 k against 18.1 k at jet/dp = 10). With particle shifting as well it keeps 0.994 at
+jet/dp = 10 but 0.763 at 5, where shifting a sheet five particles thick pushes particles into
+the wall: shifting stays an option (``physics.shifting``)."""
 NU_WATER = 1.0e-6
 """Kinematic viscosity of water at 20 °C [m²/s], for the boundary-layer estimate."""
 DIMS = (2, 3)
@@ -180,7 +189,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, turning=TURNING, 
     jet_speed : float, optional
         Jet speed V [m/s].
     alpha : float, optional
-        Artificial viscosity coefficient [-].
+        Artificial viscosity coefficient [-] (0 by default: the Riemann fluxes dissipate).
     c0_factor : float, optional
         Speed of sound over V [-]; :class:`sph.Physics`' ``c0_factor`` if None.
     t_end : float, optional
