@@ -10,10 +10,29 @@
 ``snapshots/particles.pvd`` the particle snapshots (:mod:`reports.vtk`)
 =========================== ==============================================================
 
-and writes ``report.html`` beside them from the jinja2 template ``templates/report.html.j2``:
-the case and its settings; the key numbers against their references with errors; time
-histories; the result's curves; pictures of the flow; error against run time where the result
-has a convergence study; health and conservation figures; versions, device and run time.
+and writes ``report.html`` beside them from the jinja2 template ``templates/report.html.j2``,
+the answer first: the headline (the case's headline quantities against their references, the
+verdict, the error in the metric's own unit, the warnings and notices, the main chart), then
+time histories, the result's curves, pictures of the flow and error against run time where the
+result has a convergence study, then every number of the result, the settings with their units,
+health and conservation figures, versions, device and run time, and the case file as an
+appendix.
+
+What the headline holds comes with the summary (``pelton_app`` writes it; without it the
+headline is the metric and its error):
+
+``summary["presentation"]``
+    ``headline``: rows ``{"name", "label", "reference", "against"}``, a result key, its words,
+    the result key of its reference (optional) and the reference in words; ``units``: result
+    key or time-series column -> pint unit text (:func:`reports.quantities.unit_text`; a 2D
+    run's per metre of span); ``error``: ``{"relative": true}`` for an error that is a fraction
+    of the reference (shown in %), or ``{"relative": false, "unit", "label"}`` for an absolute
+    difference in the metric's own unit; ``main_chart``: the name of the result curve the
+    headline shows; ``settings_units``: dotted setting -> pint unit text.
+``summary["verdict"]``
+    ``{"status", "reason"}``: how the case judges the run (within tolerance, flagged, ...).
+``result["warnings"]``, ``result["notices"]``
+    Why the result cannot be trusted as it stands; what it is and is not (a 2D section).
 Plots are inline SVG and renders inline PNG (``data:`` URIs), the style sheet is in the page, and
 nothing is fetched from the network, so the file alone is the report. Any part that the run
 directory lacks (an interrupted run with no snapshot yet, a result without curves) is left out.
@@ -35,7 +54,7 @@ from pathlib import Path
 
 import numpy as np
 
-from reports.quantities import format_number, is_scalar, split_unit
+from reports.quantities import DIMENSIONLESS, format_number, is_scalar, quantity, unit_text
 
 CONTRACT_KEYS = ("case", "metric", "error", "reference", "wall_s", "particles", "steps", "device")
 """Keys of a verification result that are not extras (ARCHITECTURE.md)."""
@@ -104,7 +123,34 @@ def read_timeseries(path: Path) -> dict[str, np.ndarray]:
     return {name: values[:, j] for j, name in enumerate(header)}
 
 
-def key_numbers(result: Mapping) -> list[dict]:
+def deviation(value, reference, unit: str) -> str:
+    """The difference of a value from its reference in the value's own unit, and relative to it.
+
+    Parameters
+    ----------
+    value, reference : float
+        The value and its reference, in one unit.
+    unit : str
+        The printed unit (:data:`reports.quantities.DIMENSIONLESS` for a pure number).
+
+    Returns
+    -------
+    str
+        ``"+d unit (+r %)"``; without the percentage for a zero reference; ``""`` where either
+        is not a finite number.
+
+    Examples
+    --------
+    >>> deviation(89.0, 142.4, "°"), deviation(0.64, 0.98, "-"), deviation(0.1, 0.0, "Pa")
+    ('-53.4 ° (-37.50 %)', '-0.34 (-34.69 %)', '+0.1 Pa')
+    """
+    if not (_number(value) and _number(reference)):
+        return ""
+    shown = f"{value - reference:+.4g}" + ("" if unit == DIMENSIONLESS else f" {unit}")
+    return shown if reference == 0 else f"{shown} ({100.0 * (value - reference) / abs(reference):+.2f} %)"
+
+
+def key_numbers(result: Mapping, units: Mapping | None = None) -> list[dict]:
     """Rows of the key-numbers table: every scalar extra of a result with its unit and reference.
 
     Parameters
@@ -112,41 +158,131 @@ def key_numbers(result: Mapping) -> list[dict]:
     result : mapping
         A result (contract keys and extras); ``<name>_reference`` gives the reference of
         ``<name>``.
+    units : mapping of str to str, optional
+        Result key -> pint unit text, as the run states them; a key it leaves out takes the unit
+        of its name's suffix (:func:`reports.quantities.quantity`).
 
     Returns
     -------
     list of dict
-        ``name, label, unit, value, reference, error`` (texts), ``error`` the relative deviation
-        from the reference in percent where both are numbers and the reference is not zero.
+        ``name, label, unit, value, reference, error`` (texts), ``error`` the deviation from the
+        reference in the quantity's unit and in percent (:func:`deviation`).
 
     Examples
     --------
     >>> [(r["label"], r["unit"], r["value"], r["reference"], r["error"])
-    ...  for r in key_numbers({"case": "x", "force_y_N": 98.0, "force_y_N_reference": 100.0, "dim": 2})]
-    [('force y', 'N', '98', '100', '-2.00 %'), ('space dimension', '-', '2', '', '')]
+    ...  for r in key_numbers({"case": "x", "force_y_N": 98.0, "force_y_N_reference": 100.0, "dim": 2},
+    ...                       {"force_y_N": "N/m_span"})]
+    [('force y', 'N/m', '98', '100', '-2 N/m (-2.00 %)'), ('space dimension', '-', '2', '', '')]
     """
     rows = []
     for name, value in result.items():
         if name in CONTRACT_KEYS or name.endswith(REFERENCE_SUFFIX) or not is_scalar(value):
             continue
         reference = result.get(name + REFERENCE_SUFFIX)
-        error = ""
-        if _number(value) and _number(reference) and reference != 0:
-            error = f"{100.0 * (value - reference) / abs(reference):+.2f} %"
-        quantity = split_unit(name)
+        stated = quantity(name, units)
         rows.append({
             "name": name,
-            "label": quantity.label or name,
-            "unit": quantity.unit,
+            "label": stated.label or name,
+            "unit": stated.unit,
             "value": format_number(value),
             "reference": format_number(reference) if is_scalar(reference) else "",
-            "error": error,
+            "error": deviation(value, reference, stated.unit),
         })
     return rows
 
 
+def headline_rows(result: Mapping, rows, units: Mapping | None = None) -> list[dict]:
+    """The headline table: each row's value with its unit, its reference and the deviation.
+
+    Parameters
+    ----------
+    result : mapping
+        The run's result.
+    rows : sequence of mapping
+        ``{"name", "label", "reference", "against"}``: a result key, its words, the result key
+        of its reference (optional) and what the reference is, in words.
+    units : mapping of str to str, optional
+        Result key -> pint unit text.
+
+    Returns
+    -------
+    list of dict
+        ``label, value, unit, reference, against, deviation`` (texts) for each row whose key the
+        result holds; the deviation in the row's unit and in percent (:func:`deviation`).
+
+    Examples
+    --------
+    >>> [(r["label"], r["value"], r["unit"], r["reference"], r["deviation"]) for r in headline_rows(
+    ...     {"outflow_angle_deg": 89.0, "observed_deg": 142.4},
+    ...     [{"name": "outflow_angle_deg", "label": "outflow angle β", "reference": "observed_deg", "against": "Klemetsen"}],
+    ...     {"outflow_angle_deg": "deg"})]
+    [('outflow angle β', '89', '°', '142.4', '-53.4 ° (-37.50 %)')]
+    """
+    shown = []
+    for row in rows:
+        name = row.get("name")
+        if name not in result:
+            continue
+        value = result[name]
+        reference = result.get(row.get("reference")) if row.get("reference") else None
+        unit = quantity(name, units).unit
+        shown.append({
+            "label": row.get("label") or name,
+            "value": format_number(value) if is_scalar(value) else "n/a",
+            "unit": "" if unit == DIMENSIONLESS else unit,
+            "reference": format_number(reference) if is_scalar(reference) else "",
+            "against": row.get("against", "") if is_scalar(reference) else "",
+            "deviation": deviation(value, reference, unit),
+        })
+    return shown
+
+
+def error_text(error, error_format: Mapping | None = None) -> str | None:
+    """The case's error as the metric measures it.
+
+    Parameters
+    ----------
+    error : float
+        The result's ``error``.
+    error_format : mapping, optional
+        ``{"relative": true}`` (the default): a fraction of the reference, shown in %;
+        ``{"relative": false, "unit": pint text, "label": words}``: an absolute difference in
+        the metric's own unit.
+
+    Examples
+    --------
+    >>> error_text(0.0592), error_text(0.154, {"relative": False, "unit": "", "label": "RMS ΔCp"})
+    ('5.92 %', '0.154 (RMS ΔCp)')
+    >>> error_text(1.5, {"relative": False, "unit": "deg"}), error_text(None)
+    ('1.5 °', None)
+    """
+    if not _number(error):
+        return None
+    form = error_format or {}
+    if form.get("relative", True):
+        return f"{100.0 * error:.2f} %"
+    unit = unit_text(form.get("unit", ""))
+    text = format_number(float(error)) + ("" if unit == DIMENSIONLESS else f" {unit}")
+    return f"{text} ({form['label']})" if form.get("label") else text
+
+
 def _number(value) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def settings_rows(settings: Mapping, units: Mapping | None = None) -> list[tuple[str, str, str]]:
+    """(dotted key, text, unit) of every setting: :func:`flatten` with each unit that the run
+    states (pint text, printed by :func:`reports.quantities.unit_text`), ``""`` where it states
+    none (words, switches).
+
+    Examples
+    --------
+    >>> settings_rows({"jet": {"speed": 20.0, "profile": "uniform"}}, {"jet.speed": "m/s"})
+    [('jet.speed', '20', 'm/s'), ('jet.profile', 'uniform', '')]
+    """
+    units = units or {}
+    return [(key, text, unit_text(units[key]) if key in units else "") for key, text in flatten(settings)]
 
 
 def flatten(mapping: Mapping, prefix: str = "") -> list[tuple[str, str]]:
@@ -210,16 +346,27 @@ def report_context(summary: Mapping, case_toml: str | None = None, table: Mappin
     from reports import plots
 
     result = dict(summary.get("result") or {})
+    shown = summary.get("presentation") or {}
+    units = shown.get("units") or {}
     try:
-        histories = plots.time_histories(table) if table is not None and len(table.get("t_s", [])) else []
-        curves = plots.curves(result.get("curves") or [])
+        histories = plots.time_histories(table, units) if table is not None and len(table.get("t_s", [])) else []
+        result_curves = list(result.get("curves") or [])
+        main_name = shown.get("main_chart")
+        main = [c for c in result_curves if c.get("name") == main_name][:1] or result_curves[:1]
+        rest = [c for c in result_curves if c not in main]
+        curves = plots.curves(rest)
+        main_chart = plots.curves(main)
         rows = (result.get("convergence") or {}).get("rows") or []
         convergence = [plots.convergence(rows)] if rows else []
     except (ValueError, TypeError, AttributeError) as err:
         raise ReportInputError(f"cannot draw the results: {err}") from None
     health = summary.get("health") or {}
     error = result.get("error")
-    numbers = key_numbers(result)
+    numbers = key_numbers(result, units)
+    physics = [p for p in histories if not p.group.health]
+    if not main_chart and physics:
+        main_chart, physics = physics[:1], physics[1:]
+    verdict = summary.get("verdict") or {}
     run_facts = [(label, format_number(value) if is_scalar(value) else "-") for label, value in (
         ("status", summary.get("status")),
         ("device", summary.get("device", result.get("device"))),
@@ -236,13 +383,18 @@ def report_context(summary: Mapping, case_toml: str | None = None, table: Mappin
         "status": summary.get("status"),
         "cause": summary.get("cause"),
         "case_toml": case_toml,
-        "settings": flatten(summary.get("settings") or {}),
+        "settings": settings_rows(summary.get("settings") or {}, shown.get("settings_units")),
         "metric": result.get("metric"),
-        "error": f"{100.0 * error:.2f} %" if _number(error) else None,
+        "error": error_text(error, shown.get("error")),
         "reference": result.get("reference"),
+        "headline": headline_rows(result, shown.get("headline") or [], units),
+        "verdict": {"status": verdict.get("status"), "reason": verdict.get("reason")} if verdict.get("status") else None,
+        "warnings": [str(w) for w in result.get("warnings") or []],
+        "notices": [str(n) for n in result.get("notices") or []],
+        "main_chart": _svg_figures(main_chart),
         "key_numbers": numbers,
         "has_reference": any(row["reference"] for row in numbers),
-        "histories": _svg_figures(p for p in histories if not p.group.health),
+        "histories": _svg_figures(physics),
         "health_histories": _svg_figures(p for p in histories if p.group.health),
         "curves": _svg_figures(curves),
         "pictures": [{"title": p.title, "src": data_uri(p.png, "image/png")} for p in pictures],

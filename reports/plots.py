@@ -25,7 +25,7 @@ from typing import NamedTuple
 import numpy as np
 from matplotlib.figure import Figure
 
-from reports.quantities import DIMENSIONLESS, split_unit
+from reports.quantities import DIMENSIONLESS, quantity, split_unit
 
 TIME_COLUMN = "t_s"
 """The time column of a run's time series [s]."""
@@ -101,13 +101,16 @@ def is_health_column(name: str) -> bool:
     return any(w.startswith(word) for word in HEALTH_WORDS for w in words[:2])
 
 
-def group_columns(names: Sequence[str]) -> list[Group]:
+def group_columns(names: Sequence[str], units: Mapping | None = None) -> list[Group]:
     """Group time-series columns by health/physics and unit, in order of first appearance.
 
     Parameters
     ----------
     names : sequence of str
         Column names without the time column.
+    units : mapping of str to str, optional
+        Name -> pint unit text as the run states it (:func:`reports.quantities.quantity`); a
+        column it leaves out takes the unit of its name's suffix.
 
     Returns
     -------
@@ -122,14 +125,16 @@ def group_columns(names: Sequence[str]) -> list[Group]:
     >>> [(g.title, g.unit, g.columns) for g in group_columns(names)]
     [('force', 'N', ('force_x_N', 'force_y_N')), ('torque', 'N m', ('torque_Nm',)),
      ('cp max, cp min', '-', ('cp_max', 'cp_min')), ('ratio', '-', ('ratio',))]
+    >>> [(g.title, g.unit) for g in group_columns(["torque_Nm"], {"torque_Nm": "N*m/m_span"})]
+    [('torque', 'N·m/m')]
     """
     keyed: dict[tuple, list[str]] = {}
     for name in names:
-        quantity = split_unit(name)
+        stated = quantity(name, units)
         # Dimensionless columns share an axis only with their own kind (p_stagnation, p_wall), not
         # with every other count or ratio.
-        kind = quantity.label.split()[0] if quantity.unit == DIMENSIONLESS and quantity.label else None
-        keyed.setdefault((is_health_column(name), quantity.unit, kind), []).append(name)
+        kind = stated.label.split()[0] if stated.unit == DIMENSIONLESS and stated.label else None
+        keyed.setdefault((is_health_column(name), stated.unit, kind), []).append(name)
     groups = []
     for (health, unit, _), columns in keyed.items():
         labels = [split_unit(c).label.split() for c in columns]
@@ -198,11 +203,11 @@ def group_figure(table: Mapping[str, np.ndarray], group: Group) -> Figure:
     t = np.asarray(table[TIME_COLUMN], dtype=float)
     drift = group.health and group.title.split()[0].lower() in DRIFT_WORDS
     for name in group.columns:
-        quantity = split_unit(name)
+        named = split_unit(name)
         values = np.asarray(table[name], dtype=float)
         if drift:
             values = relative_change(values)
-        ax.plot(t, values, label=quantity.label or name)
+        ax.plot(t, values, label=named.label or name)
     ax.set_xlabel("time t [s]")
     if drift:
         ax.set_ylabel(f"{group.title}: relative change [-]")
@@ -214,13 +219,15 @@ def group_figure(table: Mapping[str, np.ndarray], group: Group) -> Figure:
     return fig
 
 
-def time_histories(table: Mapping[str, np.ndarray]) -> list[Plot]:
+def time_histories(table: Mapping[str, np.ndarray], units: Mapping | None = None) -> list[Plot]:
     """Figures of every column of a time series, grouped by unit.
 
     Parameters
     ----------
     table : mapping of str to array
         Columns of equal length; ``t_s`` [s] is the abscissa, every other column is drawn.
+    units : mapping of str to str, optional
+        Column -> pint unit text as the run states it (:func:`group_columns`).
 
     Returns
     -------
@@ -241,7 +248,7 @@ def time_histories(table: Mapping[str, np.ndarray]) -> list[Plot]:
     if uneven:
         raise ValueError(f"time-series columns {', '.join(uneven)} differ in length from {TIME_COLUMN}")
     t = np.asarray(table[TIME_COLUMN], dtype=float)
-    groups = group_columns([name for name in table if name != TIME_COLUMN and not is_rescaled_time(t, table[name])])
+    groups = group_columns([name for name in table if name != TIME_COLUMN and not is_rescaled_time(t, table[name])], units)
     groups.sort(key=lambda g: g.health)
     return [Plot(g.title, to_svg(group_figure(table, g)), g) for g in groups]
 

@@ -78,6 +78,8 @@ def summary(status="finished", convergence=True):
         "mean_ratio": 0.517,
         "penetrating": None,
         "window_tU_L": [2.0, 4.0],
+        "warnings": ["near-wall pressure differs from the probe's by 0.3 p_s"],
+        "notices": ["2D section: a check of the scheme's machinery, not a prediction of the 3D flow"],
         "profile": {"r_d": [0.1, 0.2], "Pw_Ps": [0.9, 0.7]},
         "curves": [
             {
@@ -112,6 +114,17 @@ def summary(status="finished", convergence=True):
         "description": "A 2D water jet falling on a flat plate; stagnation pressure against Bernoulli.",
         "result": result,
         "settings": {"dp_m": DP, "jet": {"diameter_m": 0.02, "velocity_m_s": 5.0}, "walls": "adami"},
+        "presentation": {
+            "headline": [
+                {"name": "mean_ratio", "label": "stagnation pressure p_s / (ρ U0² / 2)"},
+                {"name": "force_y_N", "label": "plate force", "reference": "force_y_N_reference", "against": "momentum flux ρ Q U0"},
+            ],
+            "units": {"force_y_N": "N/m_span", "force_x_N": "N/m_span", "dp": "m"},
+            "error": {"relative": True},
+            "main_chart": "film",
+            "settings_units": {"dp_m": "m", "jet.diameter_m": "m", "jet.velocity_m_s": "m/s"},
+        },
+        "verdict": {"status": "flagged", "reason": "near-wall pressure differs"},
         "wall_s": 13.1,
         "device": "cpu",
         "particles": 1234,

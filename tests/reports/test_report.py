@@ -67,11 +67,32 @@ def test_curves_and_convergence_draw_and_name_bad_entries():
         plots.convergence_figure([{"dp": 0.1, "error": 0.1, "wall_s": 1.0}, {"dp": 0.05, "error": 0.05}])
 
 
+def test_time_series_take_the_units_the_run_states(run_dir):
+    table = read_timeseries(run_dir / "timeseries.csv")
+    figures = plots.time_histories(table, summary()["presentation"]["units"])
+    assert (figures[0].group.title, figures[0].group.unit) == ("force", "N/m")  # 2D: per metre of span
+
+
 def test_key_numbers_take_scalar_extras_with_references():
     rows = {r["name"]: r for r in key_numbers(summary()["result"])}
     assert set(rows) == {"dim", "walls", "dp", "force_y_N", "mean_ratio"}  # no contract keys, lists, dicts, None
-    assert (rows["force_y_N"]["unit"], rows["force_y_N"]["reference"], rows["force_y_N"]["error"]) == ("N", "100", "-1.80 %")
+    assert (rows["force_y_N"]["unit"], rows["force_y_N"]["reference"], rows["force_y_N"]["error"]) == ("N", "100", "-1.8 N (-1.80 %)")
     assert rows["dp"]["unit"] == "m" and rows["mean_ratio"]["error"] == ""
+    stated = {r["name"]: r for r in key_numbers(summary()["result"], {"force_y_N": "N/m_span"})}
+    assert (stated["force_y_N"]["unit"], stated["force_y_N"]["error"]) == ("N/m", "-1.8 N/m (-1.80 %)")
+
+
+def test_headline_leads_with_the_answer_in_its_units(run_dir):
+    html = (run_dir / "report.html").read_text()
+    sections = re.findall(r'<section id="([a-z]+)"', html)
+    assert sections == ["headline", "histories", "curves", "flow", "convergence", "results", "case", "health", "run", "casefile"]
+    headline = html[html.index('<section id="headline">'):html.index('<section id="histories">')]
+    assert "plate force" in headline and "<td>N/m</td>" in headline and "-1.8 N/m (-1.80 %)" in headline
+    assert "momentum flux ρ Q U0" in headline and "3.40 %" in headline  # the error, relative: in %
+    assert "flagged" in headline and "near-wall pressure differs from the probe" in headline and "2D section" in headline
+    assert headline.count("<img") == 1 and 'alt="film thickness"' in headline  # the main chart the case names
+    settings = html[html.index('<section id="case">'):html.index('<section id="health">')]
+    assert "<td><code>jet.velocity_m_s</code></td><td>5</td><td>m/s</td>" in settings
 
 
 def test_flow_pictures_show_fluid_in_colour_and_walls_grey(run_dir):
@@ -91,7 +112,7 @@ def test_flow_pictures_show_fluid_in_colour_and_walls_grey(run_dir):
 
 def test_report_is_self_contained_with_every_section(run_dir):
     html = (run_dir / "report.html").read_text()
-    for section in ("case", "results", "histories", "curves", "flow", "convergence", "health", "run"):
+    for section in ("headline", "case", "results", "histories", "curves", "flow", "convergence", "health", "run", "casefile"):
         assert f'<section id="{section}">' in html, section
     links = re.findall(r'(?:src|href)="([^"]*)"', html)
     assert links and all(link.startswith(("data:", "#")) for link in links)
@@ -143,15 +164,20 @@ def test_report_in_headless_chromium(run_dir, tmp_path):
             page.goto((run_dir / "report.html").as_uri(), wait_until="load")
             images = page.evaluate("Array.from(document.images).map(i => [i.alt, i.complete, i.naturalWidth])")
             sections = page.evaluate("Array.from(document.querySelectorAll('section h2')).map(h => h.textContent)")
+            tops = page.evaluate("Array.from(document.querySelectorAll('main > section')).map(s => s.getBoundingClientRect().top)")
+            first_section_top = page.evaluate("document.querySelector('#headline').getBoundingClientRect().top")
+            headline_in_view = page.evaluate("document.querySelector('#headline h2').getBoundingClientRect().bottom") < 900
             shot = tmp_path / "report.png"
             page.screenshot(path=str(shot), full_page=True)
         finally:
             browser.close()
     assert problems == []
+    assert headline_in_view  # the answer is on the first screen
     assert all(url.startswith(("file:", "data:")) for url in requests), requests
     assert len(images) == 11 and all(complete and width > 0 for _, complete, width in images), images
-    assert sections == ["Case and settings", "Key numbers", "Time histories", "Curves", "Flow", "Convergence",
-                        "Health and conservation", "Run"]
+    assert sections == ["Result", "Time histories", "Curves", "Flow", "Convergence", "All numbers", "Settings",
+                        "Health and conservation", "Run", "Appendix: the case file"]
+    assert first_section_top == min(tops), (first_section_top, tops)  # the headline is the first thing below the title
     image = imread(shot)
     assert image.shape[1] == 1200 and image.shape[0] > 3000
     assert non_white_fraction(image) > 0.05
@@ -171,6 +197,15 @@ def test_pdf_pages_render(run_dir, tmp_path):
         image = imread(page)
         assert image.shape[0] > image.shape[1]  # A4 portrait
         assert non_white_fraction(image) > 0.005, page.name
+    # page 1 is the answer: the headline and the main chart, the settings come later
+    subprocess.run(["pdftoppm", "-r", "30", "-png", "-f", "1", "-l", "1", "-gray", str(pdf), str(tmp_path / "first")], check=True)
+    first = imread(next(tmp_path.glob("first-*.png")))
+    rows = np.flatnonzero(np.mean(first < 0.5, axis=1) > 0.3)  # the main chart's frame: long dark rows
+    assert rows.size, "no chart drawn on page 1"
+    if shutil.which("pdftotext"):
+        text = subprocess.run(["pdftotext", "-f", "1", "-l", "1", "-layout", str(pdf), "-"], capture_output=True, text=True, check=True).stdout
+        assert "Result" in text and "plate force" in text and "N/m" in text and "flagged" in text, text
+        assert "Settings" not in text and "Appendix" not in text
 
 
 def test_pelton_report_command(run_dir, tmp_path):
