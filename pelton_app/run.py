@@ -9,7 +9,8 @@ A run directory holds
                                 ``{}`` for a run that did not finish), settings (the resolved
                                 case), wall_s, device, particles, particle_slots, steps,
                                 started_at, finished_at, status ("finished", "interrupted",
-                                "failed"), cause, versions, health
+                                "failed"), cause, versions, health, and what the report leads
+                                with: presentation and verdict (:mod:`pelton_app.presentation`)
 ``timeseries.csv``              one row per write instant: ``t_s``, then the case's columns,
                                 then ``steps`` and ``wall_s``
 ``snapshots/particles.pvd``     the ParaView series of ``particles_NNNNNN.vtp``
@@ -400,6 +401,9 @@ def simulate(case: casefile.Case, directory: Path, prepared, resume: bool = Fals
         progress.close()
     summary.update(wall_s=wall_before + solver.wall_s, steps=solver.steps, finished_at=_now())
     summary["health"].update(removed=solver.removed, dt_clamped=solver.dt_clamped)
+    from pelton_app.presentation import of_run
+
+    summary.update(of_run(case, prepared, summary["result"]))
     write_json(directory / SUMMARY_FILE, summary)
     warnings = write_reports(directory, pdf) if report else []
     return Outcome(directory, summary, code, warnings)

@@ -31,8 +31,9 @@ headline is the metric and its error):
     headline shows; ``settings_units``: dotted setting -> pint unit text.
 ``summary["verdict"]``
     ``{"status", "reason"}``: how the case judges the run (within tolerance, flagged, ...).
-``result["warnings"]``, ``result["notices"]``
-    Why the result cannot be trusted as it stands; what it is and is not (a 2D section).
+``result["warnings"]``, ``result["plausibility_warnings"]``, ``result["notices"]``
+    Why the result cannot be trusted as it stands; how far it is from the theory and the
+    measurements; what it is and is not (a 2D section).
 Plots are inline SVG and renders inline PNG (``data:`` URIs), the style sheet is in the page, and
 nothing is fetched from the network, so the file alone is the report. Any part that the run
 directory lacks (an interrupted run with no snapshot yet, a result without curves) is left out.
@@ -146,7 +147,7 @@ def deviation(value, reference, unit: str) -> str:
     """
     if not (_number(value) and _number(reference)):
         return ""
-    shown = f"{value - reference:+.4g}" + ("" if unit == DIMENSIONLESS else f" {unit}")
+    shown = f"{value - reference:+.3g}" + ("" if unit == DIMENSIONLESS else f" {unit}")
     return shown if reference == 0 else f"{shown} ({100.0 * (value - reference) / abs(reference):+.2f} %)"
 
 
@@ -201,7 +202,8 @@ def headline_rows(result: Mapping, rows, units: Mapping | None = None) -> list[d
         The run's result.
     rows : sequence of mapping
         ``{"name", "label", "reference", "against"}``: a result key, its words, the result key
-        of its reference (optional) and what the reference is, in words.
+        of its reference (optional; ``reference_value`` gives a number instead) and what the
+        reference is, in words.
     units : mapping of str to str, optional
         Result key -> pint unit text.
 
@@ -225,7 +227,7 @@ def headline_rows(result: Mapping, rows, units: Mapping | None = None) -> list[d
         if name not in result:
             continue
         value = result[name]
-        reference = result.get(row.get("reference")) if row.get("reference") else None
+        reference = result.get(row["reference"]) if row.get("reference") else row.get("reference_value")
         unit = quantity(name, units).unit
         shown.append({
             "label": row.get("label") or name,
@@ -273,16 +275,28 @@ def _number(value) -> bool:
 
 def settings_rows(settings: Mapping, units: Mapping | None = None) -> list[tuple[str, str, str]]:
     """(dotted key, text, unit) of every setting: :func:`flatten` with each unit that the run
-    states (pint text, printed by :func:`reports.quantities.unit_text`), ``""`` where it states
-    none (words, switches).
+    states (pint text, printed by :func:`reports.quantities.unit_text`; a case's own scale that
+    pint does not know, such as L/U0, as written), ``""`` where it states none (words,
+    switches).
 
     Examples
     --------
-    >>> settings_rows({"jet": {"speed": 20.0, "profile": "uniform"}}, {"jet.speed": "m/s"})
-    [('jet.speed', '20', 'm/s'), ('jet.profile', 'uniform', '')]
+    >>> settings_rows({"jet": {"speed": 20.0, "profile": "uniform"}, "run": {"t_end": 30.0}},
+    ...               {"jet.speed": "m/s", "run.t_end": "L/U0"})
+    [('jet.speed', '20', 'm/s'), ('jet.profile', 'uniform', ''), ('run.t_end', '30', 'L/U0')]
     """
     units = units or {}
-    return [(key, text, unit_text(units[key]) if key in units else "") for key, text in flatten(settings)]
+    return [(key, text, _unit_or_words(units[key]) if key in units else "") for key, text in flatten(settings)]
+
+
+def _unit_or_words(unit: str) -> str:
+    """:func:`reports.quantities.unit_text`, or the text itself where pint knows no such unit."""
+    from reports.quantities import UnitTextError
+
+    try:
+        return unit_text(unit)
+    except UnitTextError:
+        return unit
 
 
 def flatten(mapping: Mapping, prefix: str = "") -> list[tuple[str, str]]:
@@ -389,7 +403,7 @@ def report_context(summary: Mapping, case_toml: str | None = None, table: Mappin
         "reference": result.get("reference"),
         "headline": headline_rows(result, shown.get("headline") or [], units),
         "verdict": {"status": verdict.get("status"), "reason": verdict.get("reason")} if verdict.get("status") else None,
-        "warnings": [str(w) for w in result.get("warnings") or []],
+        "warnings": [str(w) for w in [*(result.get("warnings") or []), *(result.get("plausibility_warnings") or [])]],
         "notices": [str(n) for n in result.get("notices") or []],
         "main_chart": _svg_figures(main_chart),
         "key_numbers": numbers,

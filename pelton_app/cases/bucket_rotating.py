@@ -130,6 +130,69 @@ METRIC = ("relative deviation of the SPH hydraulic efficiency from Euler's 2 (1 
           "(phi = 0, held still: of the torque from R M (1 - cos beta))")
 REFERENCE = "Euler turbine equation (Furnes 2013, NTNU MSc thesis, §3.1, eq. 3.1.6) with the simulated relative outflow angle"
 SUMMARY = "buckets on the pitch circle under a jet (2D moving section, 3D rotating bucket): torque, power, efficiency vs Euler, two torque estimates"
+QUANTITIES = {
+    "t_s": ("s", False), "torque_Nm": ("N*m", True), "torque_balance_Nm": ("N*m", True), "outflow_angle_deg": ("deg", False),
+    "outflow_speed_m_s": ("m/s", False), "outflow_particles": ("", False), "fluid_particles": ("", False),
+    "dp": ("m", False), "phi": ("", False), "jet_speed_m_s": ("m/s", False), "jet_diameter_m": ("m", False), "pitch_diameter_m": ("m", False),
+    "omega_rad_s": ("rad/s", False), "speed_rpm": ("rpm", False), "torque_nm": ("N*m", True), "torque_momentum_theory_nm": ("N*m", True),
+    "power_w": ("W", True), "jet_power_w": ("W", True), "efficiency": ("", False), "torque_body_nm": ("N*m", True),
+    "torque_balance_nm": ("N*m", True), "torque_balance_difference": ("", False), "relative_speed_ratio": ("", False),
+    "euler_efficiency": ("", False), "euler_efficiency_design": ("", False), "design_exit_angle_deg": ("deg", False),
+}
+"""Units of the columns and result keys (pint text) and which are per metre of span in 2D
+(:mod:`pelton_app.presentation`)."""
+HEADLINE = (
+    ("efficiency", "hydraulic efficiency η", "euler_efficiency", "Euler, eq. 3.1.6, with the simulated β"),
+    ("efficiency", "hydraulic efficiency η", "euler_efficiency_design", "Euler, eq. 3.1.6, with the design β"),
+    ("torque_nm", "runner torque T", "torque_balance_nm", "momentum balance of the control volume"),
+    ("power_w", "power P = T ω", None, ""),
+    ("phi", "speed ratio φ = u / V_j", None, ""),
+    ("speed_rpm", "runner speed", None, ""),
+    ("outflow_angle_deg", "relative outflow angle β", "design_exit_angle_deg", "the bucket's design exit angle"),
+)
+"""The rows the report opens with (:mod:`pelton_app.presentation`)."""
+MAIN_CHART = "torque"
+SECTION_NOTICE = ("2D section: the bucket section translating along the jet (a moving vane, R → ∞) checks the scheme's machinery, not the "
+                  "3D bucket's torque or efficiency: its water cannot leave sideways round the double cup as a bucket's does, and its film "
+                  "stays as thick as the jet; the runner's figures come from a 3D runner sector (resolution.dim = 3, geometry.sector = 3)")
+"""The notice of every 2D run's result."""
+OUTFLOW_TOLERANCE = 10.0
+"""Largest distance of the relative outflow angle from the bucket's design exit angle before
+the case says so [deg], as the static bucket's from the observed angle
+(:data:`pelton_app.cases.bucket_static.OUTFLOW_TOLERANCE`)."""
+
+
+def plausibility_warnings(phi, efficiency, euler_design, beta, design_beta):
+    """How far a finished run is from the design theory, in words (empty when it is near it).
+
+    Unlike ``warnings`` (:func:`torque_warnings`: why the torque is not the scheme's answer)
+    these say that the answer is not what the designed bucket does; they do not classify a run.
+
+    Parameters
+    ----------
+    phi : float
+        Speed ratio u / V_j [-].
+    efficiency, euler_design : float
+        The run's hydraulic efficiency and Euler's with the design β [-].
+    beta, design_beta : float
+        The run's relative outflow angle and the bucket's design exit angle [deg].
+
+    Examples
+    --------
+    >>> plausibility_warnings(0.47, 0.9, 0.98, 165.0, 170.0)
+    []
+    >>> [w.split(":")[0] for w in plausibility_warnings(0.47, 0.64, 0.98, 120.0, 170.0)]
+    ['efficiency far from the design theory', 'outflow angle far from the design']
+    """
+    said = []
+    if 0.0 < phi < 1.0 and math.isfinite(efficiency) and euler_design > 0.0 and abs(efficiency / euler_design - 1.0) > EFFICIENCY_TOLERANCE:
+        said.append(f"efficiency far from the design theory: η = {efficiency:.3g} is {100.0 * (efficiency / euler_design - 1.0):+.0f} % from Euler's "
+                    f"{euler_design:.3g} with the bucket's design β = {design_beta:g}° at φ = {phi:.3g} (eq. 3.1.6), more than "
+                    f"{100.0 * EFFICIENCY_TOLERANCE:g} %")
+    if beta is not None and math.isfinite(beta) and abs(beta - design_beta) > OUTFLOW_TOLERANCE:
+        said.append(f"outflow angle far from the design: the water leaves at β = {beta:.1f}°, {beta - design_beta:+.1f}° from the bucket's "
+                    f"design exit angle {design_beta:g}°, more than {OUTFLOW_TOLERANCE:g}°")
+    return said
 
 
 def torque_warnings(relative_speed_ratio, dj_over_dp, dim=2, sector=1):
@@ -564,7 +627,8 @@ def _summarise(solver, series, inputs, layout, b, profile, device):
     final = solver.fields()
     relative_speed = speed2 / (vj * (1.0 - phi)) if math.isfinite(speed2) and phi < 1.0 else None
     history = {"t_s": t.tolist(), "torque_Nm": [json_number(v) for v in series.column("torque_Nm")]}
-    curves = [{"name": "torque", "title": "Torque on the bucket(s)", "x_label": "t [s]", "y_label": "T [N m]" + (" per m" if dim == 2 else ""),
+    curves = [{"name": "torque", "title": "Torque on the bucket(s)" + (" per metre of span" if dim == 2 else ""), "x_label": "t [s]",
+               "y_label": "T [N·m/m]" if dim == 2 else "T [N·m]",
                "series": [{"label": "body torque (write-interval means)", "x": history["t_s"], "y": history["torque_Nm"], "style": "line"}]}]
     return VerifyResult.of_run(
         inputs["name"], METRIC, REFERENCE, error, solver, device, len(final.pid),
@@ -578,7 +642,9 @@ def _summarise(solver, series, inputs, layout, b, profile, device):
             "outflow_angle_deg": json_number(beta), "relative_speed_ratio": json_number(relative_speed) if relative_speed is not None else None,
             "euler_efficiency": json_number(theory), "euler_efficiency_design": theory_design, "design_exit_angle_deg": b.exit_angle,
             "fluid_particles": int(np.count_nonzero(final.fluid)), "removed": solver.removed, "penetration_worst": solver.penetration_worst,
-            "warnings": torque_warnings(relative_speed, d / inputs["dp"], dim, inputs["sector"]), "torque_history": history, "curves": curves,
+            "warnings": torque_warnings(relative_speed, d / inputs["dp"], dim, inputs["sector"]),
+            "plausibility_warnings": plausibility_warnings(phi, efficiency, theory_design, beta, b.exit_angle),
+            "notices": [SECTION_NOTICE] if dim == 2 else [], "torque_history": history, "curves": curves,
         },
     )
 

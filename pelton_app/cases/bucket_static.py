@@ -160,6 +160,29 @@ COLUMNS = {
 METRIC = "RMS of Cp = p / (rho U0^2) - Cp_measured at Klemetsen's six centreline taps"
 REFERENCE = "Klemetsen (2010) pressure taps and outflow 142.4 deg +- 3 (Furnes 2013, NTNU MSc thesis, ch. 6, app. B.5)"
 SUMMARY = "jet in Klemetsen's static bucket (2D section, 3D): Cp(theta), outflow angle, film thickness, force"
+QUANTITIES = {
+    "t_s": ("s", False), "force_jet_N": ("N", True), "outflow_angle_deg": ("deg", False), "outflow_spread_deg": ("deg", False),
+    "outflow_particles": ("", False), "outflow_strays": ("", False), "fluid_particles": ("", False),
+    "dp": ("m", False), "jet_speed_m_s": ("m/s", False), "outflow_angle_reference_deg": ("deg", False), "outflow_error_deg": ("deg", False),
+    "momentum_flux_N": ("N", True), "force_theory_N": ("N", True), "force_design_theory_N": ("N", True), "error": ("", False),
+    "error_half_rho_u2": ("", False), "cp_max": ("", False), "cp_stagnation": ("", False), "force_ratio": ("", False), "force_ratio_design": ("", False),
+}
+"""Units of the columns and result keys (pint text) and which are per metre of span in 2D
+(:mod:`pelton_app.presentation`)."""
+HEADLINE = (
+    ("error", "RMS of Cp - Cp_measured at Klemetsen's six taps", None, ""),
+    ("outflow_angle_deg", "outflow angle β", "outflow_angle_reference_deg", "observed, Klemetsen (2010), ± 3°"),
+    ("force_jet_N", "force along the jet", "force_theory_N", "momentum theory M (1 - cos β), simulated β"),
+    ("force_jet_N", "force along the jet", "force_design_theory_N", "momentum theory M (1 - cos β), design β"),
+)
+"""The rows the report opens with (:mod:`pelton_app.presentation`)."""
+MAIN_CHART = "cp_theta"
+ERROR_FORMAT = {"relative": False, "unit": "", "label": "RMS of Cp - Cp_measured, an absolute difference of Cp = p / (ρ U0²)"}
+"""The error is an absolute difference of pressure coefficients, not a fraction of them."""
+SECTION_NOTICE = ("2D section: a check of the scheme's machinery (walls, inlet, exit gate), not a prediction of the 3D bucket: the section's "
+                  "water cannot spread across the bucket, its film stays as thick as the jet, and its wall pressure and outflow angle are not "
+                  "the bucket's; compare a 3D run (resolution.dim = 3) with the taps and the observed outflow")
+"""The notice of every 2D run's result."""
 
 
 def jet_profile(profile, jet_speed):
@@ -381,6 +404,46 @@ def stagnation_warnings(cp_max, core_speed, jet_speed):
             f"{bound:.3g} that bounds a steady flow (DBC's repulsion, or acoustic noise the scheme does not damp)"]
 
 
+def plausibility_warnings(dim, error, beta, force_ratio_design, design_beta):
+    """How far a finished run is from the measurements and the design theory, in words (empty
+    when it is near them).
+
+    Unlike ``warnings`` (why the result is not the scheme's answer) these say that the answer is
+    not what the bucket does; they do not classify a run (:mod:`pelton_app.stability`).
+
+    Parameters
+    ----------
+    dim : int
+        Space dimension.
+    error : float
+        RMS of Cp - Cp_measured at the taps [-].
+    beta : float
+        Window-mean outflow angle [deg].
+    force_ratio_design : float
+        Force along the jet over the momentum theory M (1 - cos β) with the design β [-].
+    design_beta : float
+        The bucket's design exit angle [deg].
+
+    Examples
+    --------
+    >>> plausibility_warnings(3, 0.05, 140.0, 1.02, 164.0)
+    []
+    >>> [w.split(":")[0] for w in plausibility_warnings(2, 0.154, 89.0, 0.62, 164.0)]
+    ['outflow angle far from the observed', 'force far from the design theory', 'wall pressure far from the taps']
+    """
+    said = []
+    if math.isfinite(beta) and abs(beta - MEASURED_OUTFLOW[0]) > OUTFLOW_TOLERANCE:
+        said.append(f"outflow angle far from the observed: β = {beta:.1f}° is {beta - MEASURED_OUTFLOW[0]:+.1f}° from the observed "
+                    f"{MEASURED_OUTFLOW[0]:g} ± {MEASURED_OUTFLOW[1]:g}° (Klemetsen 2010), more than {OUTFLOW_TOLERANCE:g}°")
+    if math.isfinite(force_ratio_design) and abs(force_ratio_design - 1.0) > FORCE_TOLERANCE:
+        said.append(f"force far from the design theory: the force along the jet is {force_ratio_design:.3g} times the momentum theory "
+                    f"M (1 - cos β) with the bucket's design β = {design_beta:g}°")
+    if error is not None and math.isfinite(error) and error > CP_RMS_TOLERANCE:
+        said.append(f"wall pressure far from the taps: Cp deviates from Klemetsen's six taps by {error:.3g} RMS, more than {CP_RMS_TOLERANCE:g} "
+                    f"(a third of the taps' rise)" + (" (a 2D section's pressure is not the bucket's)" if dim == 2 else ""))
+    return said
+
+
 def _summarise(solver, series, inputs, probe, inlet_profile, device):
     """Window means, the comparison with the measurements and the curves of the report."""
     from analysis.wall_pressure import mean_at
@@ -454,6 +517,8 @@ def _summarise(solver, series, inputs, probe, inlet_profile, device):
             "outflow_error_deg": json_number(beta - MEASURED_OUTFLOW[0]),
             "force_jet_N": force,
             "momentum_flux_N": momentum,
+            "force_theory_N": json_number(theory),
+            "force_design_theory_N": momentum * (1.0 - math.cos(math.radians(design_beta))),
             "force_ratio": json_number(force / theory) if math.isfinite(theory) else None,
             "force_ratio_design": force / (momentum * (1.0 - math.cos(math.radians(design_beta)))),
             "film_theta_deg": probe.station_theta.tolist(),
@@ -464,6 +529,8 @@ def _summarise(solver, series, inputs, probe, inlet_profile, device):
             "cp_max": json_number(cp_max),
             "cp_stagnation": stagnation_cp(core_speed, u0),
             "warnings": stagnation_warnings(cp_max, core_speed, u0),
+            "plausibility_warnings": plausibility_warnings(dim, error, beta, force / (momentum * (1.0 - math.cos(math.radians(design_beta)))), design_beta),
+            "notices": [SECTION_NOTICE] if dim == 2 else [],
             "curves": curves,
         },
     )

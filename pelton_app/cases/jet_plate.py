@@ -122,8 +122,36 @@ DEFAULT_DP = {2: DIAMETER / 20, 3: DIAMETER / 10}
 DP_SERIES = {2: (DIAMETER / 10, DIAMETER / 20, DIAMETER / 40), 3: (DIAMETER / 5, DIAMETER / 10, DIAMETER / 20)}
 """Spacings of the convergence study [m]: d/dp = 10, 20, 40 (2D), 5, 10, 20 (3D)."""
 METRIC = f"mean absolute deviation of the stagnation pressure from rho U0^2 / 2 over tU/L = {WINDOW[0]:g}-{WINDOW[1]:g}"
+"""What ``error`` measures, over the full window; a run that ends inside it names the part it
+reached (:func:`run_window`)."""
 REFERENCE = "Bernoulli, p_s = rho U0^2 / 2; set-up of Furnes (2013), NTNU MSc thesis, ch. 5 (DualSPHysics v2 best: 8.5 %)"
 SUMMARY = "jet on a flat plate (2D slot, 3D round jet): stagnation pressure, wall pressure, force, penetration"
+QUANTITIES = {
+    "t_s": ("s", False), "tU_L": ("", False), "p_stagnation_rhoU2": ("", False), "p_wall_rhoU2": ("", False),
+    "plate_force_N": ("N", True), "fluid_particles": ("", False), "penetrating": ("", False), "penetration_depth_dp": ("", False),
+    "dp": ("m", False), "mean_ratio": ("", False), "median_ratio": ("", False), "wall_mean_ratio": ("", False), "force_ratio": ("", False),
+    "scatter": ("", False), "velocity_noise": ("", False),
+}
+"""Units of the columns and result keys (pint text) and which are per metre of span in 2D
+(:mod:`pelton_app.presentation`)."""
+HEADLINE = (
+    ("mean_ratio", "stagnation pressure p_s / (ρ U0² / 2), window mean", 1.0, "Bernoulli"),
+    ("wall_mean_ratio", "wall pressure at the axis / (ρ U0² / 2)", 1.0, "Bernoulli"),
+    ("force_ratio", "plate force / jet momentum flux ρ Q U0", 1.0, "momentum balance"),
+)
+"""The rows the report opens with (:mod:`pelton_app.presentation`)."""
+MAIN_CHART = "wall_pressure_profile"
+TIME_UNIT = "L/U0"
+"""Unit of ``t_end`` and ``output_every``: the time the jet takes to cross the gap L."""
+
+
+def run_window(t_end):
+    """The part of :data:`WINDOW` a run that ends at ``t_end`` [L/U0] averages over (tU/L).
+
+    >>> run_window(30.0), run_window(50.0)
+    ((20.0, 30.0), (20.0, 40.0))
+    """
+    return (WINDOW[0], min(WINDOW[1], float(t_end)))
 
 
 NEAR_WALL_TOLERANCE = 0.25
@@ -456,13 +484,15 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
         most_below, deepest = int(below.max(initial=0)), float(series.column("penetration_depth_dp").max(initial=0.0))
         warnings += penetration_warnings(most_below, deepest, float(t[np.argmax(below)]) if len(t) else math.nan)
         r_label = "x/d" if dim == 2 else "r/d"
+        averaged = run_window(t_end)
         profile = curve(
-            "wall_pressure_profile", f"Window-mean wall pressure against {r_label} (tU/L = {WINDOW[0]:g}-{WINDOW[1]:g})", f"{r_label} [-]", "P_w/P_s [-]",
+            "wall_pressure_profile", f"Window-mean wall pressure against {r_label} (tU/L = {averaged[0]:g}-{averaged[1]:g})", f"{r_label} [-]", "P_w/P_s [-]",
             curve_series("SPH, plate surface particles", centres, [np.nan if v is None else v for v in binned], "points"),
             curve_series("free-streamline solution" if dim == 2 else "Gaussian exp(-2 (r/d)^2), momentum-matched", centres, reference, "line"),
         )
+        metric = METRIC if averaged == WINDOW else METRIC.replace(f"{WINDOW[0]:g}-{WINDOW[1]:g}", f"{averaged[0]:g}-{averaged[1]:g}")
         return VerifyResult.of_run(
-            NAME, METRIC, REFERENCE, error, solver, device, len(final.pid),
+            NAME, metric, REFERENCE, error, solver, device, len(final.pid),
             extras={
                 "dim": dim,
                 "walls": walls,
@@ -470,7 +500,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
                 "d_over_dp": round(d / dp),
                 "c0_over_U0": c0_factor,
                 "alpha": alpha,
-                "window_tU_L": list(WINDOW),
+                "window_tU_L": list(averaged),
                 "scatter": scatter,
                 "mean_ratio": mean_ratio,
                 "median_ratio": median_ratio,

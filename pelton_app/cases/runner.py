@@ -51,6 +51,19 @@ PHYSICS = bucket_rotating.PHYSICS
 METRIC = "relative difference of the SPH peak efficiency from Euler's peak 2 (1 - cos beta) phi (1 - phi) with the measured relative outflow angle"
 REFERENCE = "Euler turbine equation, eq. 3.1.6 of Furnes (2013), NTNU MSc thesis; the thesis proposed this case (§9.4.1)"
 SUMMARY = "efficiency against phi of a runner sector (3D) or moving bucket section (2D) against Euler theory; two torque estimates"
+QUANTITIES = {**bucket_rotating.QUANTITIES, "peak_phi": ("", False), "peak_efficiency": ("", False), "theory_peak_phi": ("", False),
+              "theory_peak_efficiency": ("", False), "theory_peak_phi_design": ("", False), "theory_peak_efficiency_design": ("", False)}
+"""Units of the columns and result keys: those of ``bucket-rotating`` (one operating point) and
+of the sweep's peak (:mod:`pelton_app.presentation`)."""
+HEADLINE = (
+    ("peak_efficiency", "peak hydraulic efficiency η", "theory_peak_efficiency", "Euler's peak with the simulated β"),
+    ("peak_efficiency", "peak hydraulic efficiency η", "theory_peak_efficiency_design", "Euler's peak with the design β"),
+    ("peak_phi", "speed ratio φ = u / V_j at the peak", "theory_peak_phi", "Euler's, with the simulated β"),
+    *bucket_rotating.HEADLINE,
+)
+"""The rows the report opens with: the sweep's peak (``pelton verify runner``) or one operating
+point (``pelton simulate``); a result shows the rows whose keys it holds."""
+MAIN_CHART = "efficiency_phi"
 
 
 def prepare(dp=None, device="cpu", walls="adami", dim=None, *, preset="double-cup", bucket=None, phi=bucket_rotating.PHI, rpm=None,
@@ -152,6 +165,9 @@ def sweep_result(phis, results, device):
                           {"label": f"Euler, design β = {design_beta:g}°", "x": grid.tolist(),
                            "y": (2.0 * (1.0 - math.cos(math.radians(design_beta))) * grid * (1.0 - grid)).tolist(), "style": "line"}]}]
     theory_eta = float(euler[k]) if np.isfinite(euler[k]) else math.nan
+    design_peak = 2.0 * (1.0 - math.cos(math.radians(design_beta))) * 0.25
+    design_at_peak = 2.0 * (1.0 - math.cos(math.radians(design_beta))) * peak_phi * (1.0 - peak_phi)
+    plausibility = bucket_rotating.plausibility_warnings(peak_phi, peak_eta, design_at_peak, None, design_beta)
     return VerifyResult(
         case=NAME, metric=METRIC, error=abs(peak_eta - theory_eta) / theory_eta if theory_eta > 0 else math.nan, reference=REFERENCE,
         wall_s=sum(r.wall_s for r in results), particles=max(r.particles for r in results), steps=sum(r.steps for r in results), device=device,
@@ -159,7 +175,9 @@ def sweep_result(phis, results, device):
             "dim": first["dim"], "walls": first["walls"], "dp": first["dp"], "dj_over_dp": first["dj_over_dp"], "preset": first["preset"],
             "sector": first["sector"], "jet_speed_m_s": first["jet_speed_m_s"], "pitch_diameter_m": first["pitch_diameter_m"], "n_buckets": first["n_buckets"],
             "peak_phi": peak_phi, "peak_efficiency": peak_eta, "theory_peak_phi": float(grid[k]), "theory_peak_efficiency": theory_eta,
-            "theory_peak_phi_design": 0.5, "theory_peak_efficiency_design": 2.0 * (1.0 - math.cos(math.radians(design_beta))) * 0.25,
+            "theory_peak_phi_design": 0.5, "theory_peak_efficiency_design": design_peak,
+            "plausibility_warnings": [w.replace("η =", "the peak η =") for w in plausibility],
+            "notices": [bucket_rotating.SECTION_NOTICE] if first["dim"] == 2 else [],
             "torque_balance_difference": max(differences) if differences else None,
             "torque_balance_difference_mean": float(np.mean(differences)) if differences else None,
             "cv": CV, "points": points, "curves": curves,

@@ -95,6 +95,15 @@ def test_default_case_at_a_tiny_size_writes_the_run_directory(tmp_path):
     assert set(summary["versions"]) == {"pelton", "warp", "numpy", "python"}
     assert summary["result"]["case"] == "jet-plate" and summary["result"]["d_over_dp"] == 4 and summary["steps"] == summary["result"]["steps"]
     assert [c["name"] for c in summary["result"]["curves"]] == ["wall_pressure_profile"]
+    # the window and the labels are the run's own: it ends inside tU/L = 20-40
+    assert summary["result"]["window_tU_L"] == [20.0, 20.5] and summary["result"]["metric"].endswith("tU/L = 20-20.5")
+    assert "(tU/L = 20-20.5)" in summary["result"]["curves"][0]["title"]
+    # what the report leads with: the headline, units per metre of span (2D), the case's verdict
+    shown = summary["presentation"]
+    assert [row["name"] for row in shown["headline"]] == ["mean_ratio", "wall_mean_ratio", "force_ratio"]
+    assert shown["units"]["plate_force_N"] == "N/m_span" and shown["main_chart"] == "wall_pressure_profile"
+    assert shown["settings_units"]["run.t_end"] == "L/U0" and shown["settings_units"]["effective_physics.rho0"] == "kg/m**3"
+    assert summary["verdict"]["status"] in ("within tolerance", "flagged", "silent failure")
     # the resolved case: every default filled in, and it is the summary's settings
     resolved = tomllib.loads((out / "case.toml").read_text())
     assert resolved["resolution"] == {"dp": 0.05, "dim": 2} and resolved["run"]["t_end"] == 20.5 and resolved["physics"]["alpha"] == jet_plate.ALPHA
@@ -124,7 +133,11 @@ def test_default_case_at_a_tiny_size_writes_the_run_directory(tmp_path):
     except ImportError:
         assert "warning: report.html not written" in result.stderr
     else:
-        assert (out / "report.html").is_file()
+        html = (out / "report.html").read_text()
+        assert html.index('<section id="headline">') < html.index('<section id="histories">') < html.index('<section id="case">')
+        settings = html[html.index('<section id="case">'):]
+        assert "<td><code>run.t_end</code></td><td>20.5</td><td>L/U0</td>" in settings
+        assert "<td><code>effective_physics.rho0</code></td><td>1000</td><td>kg/m³</td>" in settings
     assert not list(out.rglob("*.part*")), "temporary files left behind"
 
 
