@@ -40,9 +40,9 @@ def simulate(
 
     try:
         case_file, directory = runs.plan(case, out, resume, set_ or (), force)
-        import warp as wp
+        from pelton_app.warp_start import start_warp
 
-        wp.config.log_level = wp.LOG_WARNING  # keep Warp's start-up and compile messages off stdout
+        start_warp(device or case_file.run.device)  # Warp's start-up and compile messages kept to what concerns the run
         prepared = casefile.prepare(case_file, device)
         runs.check_directory(directory, resume, force)
     except (casefile.CaseError, runs.RunError) as exc:

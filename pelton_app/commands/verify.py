@@ -113,9 +113,9 @@ def verify(
     except VerifyInputError as exc:
         _fail(exc, 2)
 
-    import warp as wp
+    from pelton_app.warp_start import start_warp
 
-    wp.config.log_level = wp.LOG_WARNING  # keep Warp's start-up and compile messages off stdout
+    start_warp(device)  # Warp's start-up and compile messages kept to what concerns the run
     from sph import HealthError
 
     try:
