@@ -147,7 +147,8 @@ def deviation(value, reference, unit: str) -> str:
     """
     if not (_number(value) and _number(reference)):
         return ""
-    shown = f"{value - reference:+.3g}" + ("" if unit == DIMENSIONLESS else f" {unit}")
+    difference = value - reference
+    shown = ("+" if difference >= 0 else "") + format_number(float(f"{difference:.3g}")) + ("" if unit == DIMENSIONLESS else f" {unit}")
     return shown if reference == 0 else f"{shown} ({100.0 * (value - reference) / abs(reference):+.2f} %)"
 
 

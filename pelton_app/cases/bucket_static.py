@@ -177,7 +177,7 @@ HEADLINE = (
 )
 """The rows the report opens with (:mod:`pelton_app.presentation`)."""
 MAIN_CHART = "cp_theta"
-ERROR_FORMAT = {"relative": False, "unit": "", "label": "RMS of Cp - Cp_measured, an absolute difference of Cp = p / (ρ U0²)"}
+ERROR_FORMAT = {"relative": False, "unit": "", "label": "RMS ΔCp, absolute"}
 """The error is an absolute difference of pressure coefficients, not a fraction of them."""
 SECTION_NOTICE = ("2D section: a check of the scheme's machinery (walls, inlet, exit gate), not a prediction of the 3D bucket: the section's "
                   "water cannot spread across the bucket, its film stays as thick as the jet, and its wall pressure and outflow angle are not "

@@ -46,6 +46,20 @@ def test_static_bucket_reports_the_contract_and_the_comparison(static_2d):
     assert {c["name"] for c in d["curves"]} == {"cp_theta", "film", "outflow"}
 
 
+def test_static_section_says_how_far_it_is_from_the_bucket(static_2d):
+    """The 2D section carries its notice, and a plausibility warning exactly where its outflow
+    angle lies more than 10 degrees from the observed 142.4 or its Cp more than 0.1 RMS from the
+    taps (the coarse section leaves at about 90 degrees: both far)."""
+    x = static_2d.extras
+    assert x["notices"] == [bucket_static.SECTION_NOTICE]
+    said = {w.split(":")[0] for w in x["plausibility_warnings"]}
+    assert ("outflow angle far from the observed" in said) == (abs(x["outflow_angle_deg"] - 142.4) > bucket_static.OUTFLOW_TOLERANCE)
+    assert ("wall pressure far from the taps" in said) == (static_2d.error > bucket_static.CP_RMS_TOLERANCE)
+    assert ("force far from the design theory" in said) == (abs(x["force_ratio_design"] - 1.0) > bucket_static.FORCE_TOLERANCE)
+    assert x["force_design_theory_N"] == pytest.approx(x["force_jet_N"] / x["force_ratio_design"])
+    assert x["plausibility_warnings"], "the coarse 2D section is far from the bucket and must say so"
+
+
 def test_static_bucket_half_with_its_jet_plane_as_mirror_gives_the_whole_answer():
     """3D at dp = 6 mm (the 0.1 m bucket is 16 spacings long, so the half's wall lattice is the
     whole one's half) for 4 ms, the jet just past the cup's bottom: the half run with the mirror
@@ -90,6 +104,10 @@ def test_rotating_bucket_torques_agree_and_efficiency_is_bounded():
     assert abs(x["torque_balance_difference"]) < 0.10
     assert 0.0 < x["efficiency"] < 4.0 * 0.47 * 0.53
     assert x["torque_nm"] > 0.0 and x["power_w"] == pytest.approx(x["torque_nm"] * x["omega_rad_s"])
+    # the section says what it is, and how far it lies from Euler with the design beta
+    assert x["notices"] == [bucket_rotating.SECTION_NOTICE]
+    far = abs(x["efficiency"] / x["euler_efficiency_design"] - 1.0) > bucket_rotating.EFFICIENCY_TOLERANCE
+    assert any(w.startswith("efficiency far from the design theory") for w in x["plausibility_warnings"]) == far
 
 
 def test_section_held_still_carries_the_momentum_theory_torque_and_at_runaway_none():

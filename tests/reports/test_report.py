@@ -208,6 +208,34 @@ def test_pdf_pages_render(run_dir, tmp_path):
         assert "Settings" not in text and "Appendix" not in text
 
 
+@pytest.mark.skipif(shutil.which("pdftotext") is None, reason="poppler-utils (pdftotext) is not installed")
+def test_pdf_first_page_holds_a_long_headline_and_the_main_chart(tmp_path):
+    """A rotating bucket's headline: seven rows, its long metric, two warnings and a 2D notice
+    longer than its own, still with its main chart on page 1."""
+    pytest.importorskip("weasyprint")
+    from reports.pdf import write_pdf
+
+    directory = write_run(tmp_path / "rotating")
+    data = json.loads((directory / "summary.json").read_text())
+    result = data["result"]
+    result.update(metric="relative deviation of the SPH hydraulic efficiency from Euler's 2 (1 - cos beta) phi (1 - phi) with the measured "
+                         "relative outflow angle (phi = 0, held still: of the torque from R M (1 - cos beta))",
+                  warnings=["efficiency far from the design theory: η = 0.563 is -43 % from Euler's 0.979 with the bucket's design β = 165° "
+                            "at φ = 0.47 (eq. 3.1.6), more than 15 %",
+                            "outflow angle far from the design: the water leaves at β = 100.0°, -65.0° from the bucket's design exit angle "
+                            "165°, more than 10°"],
+                  notices=["2D section: " + "a moving vane checks the scheme's machinery, not the 3D bucket's torque; " * 4])
+    for k in range(5):
+        result[f"quantity_{k}_N"] = 1.5 * k
+        data["presentation"]["headline"].append({"name": f"quantity_{k}_N", "label": f"quantity {k} with a long name", "reference_value": 1.0,
+                                                  "against": "a reference with a long description"})
+    (directory / "summary.json").write_text(json.dumps(data))
+    pdf = write_pdf(directory)
+    text = subprocess.run(["pdftotext", "-f", "1", "-l", "1", str(pdf), "-"], capture_output=True, text=True, check=True).stdout
+    assert "quantity 4 with a long name" in text and "2D section" in text
+    assert "film thickness" in text  # the main chart's caption: the chart is on page 1
+
+
 def test_pelton_report_command(run_dir, tmp_path):
     from pelton_app.cli import app
 
