@@ -65,6 +65,45 @@ DEFAULT_TEMPERATURE_C = 20.0
 """Default water temperature [degC]."""
 
 
+def reference_jet_ratio(head, cv=DEFAULT_CV, beta_deg=DEFAULT_BETA_DEG):
+    r"""Jet ratio :math:`D/d_j` of the runner that runs at the built units' reference speed.
+
+    The reference speed of a jet's power (de Siervo & Lugaresi's per-jet specific speed,
+    :func:`experience_specific_speed`) sets the pitch diameter at :math:`\varphi_{opt}`, the jet's
+    flow sets :math:`d_j`; both scale as the square root of the flow per jet, so their ratio
+    depends on the head alone (6.9 at 50 m, 8 at 93 m, 12 at 500 m). Below
+    :data:`JET_RATIO_LIMITS`' lower limit the head is lower than that of the Pelton units the
+    correlation describes, whatever the flow and the number of jets: such a site is usually
+    given a Francis turbine (for small flows a Turgo or cross-flow turbine).
+
+    Parameters
+    ----------
+    head : float
+        Net head [m].
+    cv : float, optional
+        Nozzle velocity coefficient [-].
+    beta_deg : float, optional
+        Bucket exit angle [deg].
+
+    Returns
+    -------
+    float
+        :math:`D_{ref}/d_j` [-].
+
+    Examples
+    --------
+    >>> round(reference_jet_ratio(50.0), 2), round(reference_jet_ratio(500.0), 1)
+    (6.87, 12.0)
+    """
+    flow = 1.0  # m^3/s: the ratio does not depend on it
+    v_j = float(turbine.jet_velocity(head, cv))
+    phi = float(turbine.optimum_speed_ratio(cv))
+    u = phi * float(turbine.spouting_velocity(head))
+    power = float(turbine.hydraulic_efficiency(phi, cv, beta_deg)) * float(turbine.hydraulic_power(flow, head, 1000.0))
+    speed = float(speed_for_specific_speed(experience_specific_speed(head), power, head))
+    return float(turbine.pitch_diameter(u, speed)) / float(turbine.jet_diameter(flow, v_j))
+
+
 class DesignError(ValueError):
     """A design request that cannot be met; the message names the failing input or constraint."""
 
@@ -377,6 +416,14 @@ def preliminary_design(
         warnings.append(
             f"jet ratio D/d_j = {jet_ratio:.1f} is below {JET_RATIO_LIMITS[0]:g}: buckets crowd the jet; "
             "consider a slower generator (more pole pairs)"
+        )
+
+    reference = reference_jet_ratio(head, cv, beta_deg)
+    if reference < JET_RATIO_LIMITS[0]:
+        warnings.append(
+            f"not a Pelton site: at H = {head:g} m the built Pelton units' speed (de Siervo & Lugaresi 1978) gives a runner of "
+            f"D/d_j = {reference:.1f}, below {JET_RATIO_LIMITS[0]:g} with any flow and number of jets: this head is usually given a "
+            f"Francis turbine (for small flows a Turgo or cross-flow turbine); this design: a {diameter:.2f} m runner at {speed:.0f} rpm"
         )
 
     power = float(turbine.runner_power(flow, v_j, u, beta_deg, rho))

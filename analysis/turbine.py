@@ -232,6 +232,36 @@ def speed_ratio(u, head, g=STANDARD_GRAVITY):
     return np.asarray(u, dtype=float) / spouting_velocity(head, g)
 
 
+def jet_speed_ratio(phi, cv):
+    r"""The peripheral velocity factor on the jet's own velocity head: :math:`u / V_j = \varphi / C_v`.
+
+    :math:`\varphi` (:func:`speed_ratio`) is one definition, :math:`u / \sqrt{2 g H}`. A design
+    takes :math:`H` as the net head at the nozzle, where :math:`V_j = C_v \sqrt{2 g H}`; a
+    simulation is given its jet, not its head, and takes :math:`H` as the jet's velocity head
+    :math:`V_j^2 / 2g` (:math:`C_v = 1` from there on), so its :math:`\varphi` is :math:`u / V_j`
+    (the ``phi`` of the cases and ``motion.phi`` of a case file). This converts the first into
+    the second.
+
+    Parameters
+    ----------
+    phi : float or array_like
+        :math:`u / \sqrt{2 g H}` on the net head [-].
+    cv : float or array_like
+        Nozzle velocity coefficient [-].
+
+    Returns
+    -------
+    float or numpy.ndarray
+        :math:`u / V_j` [-].
+
+    Examples
+    --------
+    >>> float(jet_speed_ratio(optimum_speed_ratio(0.97), 0.97))
+    0.5
+    """
+    return np.asarray(phi, dtype=float) / np.asarray(cv, dtype=float)
+
+
 def optimum_speed_ratio(cv=1.0):
     r"""Peripheral velocity factor of maximum hydraulic efficiency, :math:`\varphi_{opt} = C_v / 2`.
 

@@ -190,6 +190,17 @@ ReportOption = Annotated[
     Path | None,
     typer.Option("--report", metavar="FILE", help="Write an HTML report of the design (key numbers, curves) to FILE."),
 ]
+CaseOption = Annotated[
+    Path | None,
+    typer.Option("--case", metavar="FILE", help="Write a runner-sector case file (3 buckets, 3D, half domain) that pelton simulate FILE runs."),
+]
+ModelJetOption = Annotated[
+    str | None,
+    typer.Option("--model-jet", metavar="M", help="With --case: the model's jet diameter (m), Froude-scaled; full scale if omitted."),
+]
+AcrossOption = Annotated[
+    str, typer.Option("--across", metavar="N", help="With --case: particles across the jet, d_j/dp (at least 6).")
+]
 StlOption = Annotated[
     Path | None, typer.Option("--stl", metavar="DIR", help="Write the runner geometry as STL files into DIR.")
 ]
@@ -207,6 +218,9 @@ def design(
     curve: CurveOption = None,
     stl: StlOption = None,
     report: ReportOption = None,
+    case: CaseOption = None,
+    model_jet: ModelJetOption = None,
+    across: AcrossOption = "10",
 ):
     """Preliminary design of a Pelton turbine: jets, speed, runner size, power and torque.
 
@@ -214,6 +228,10 @@ def design(
     """
     try:
         inputs = _design_inputs(head, flow, jets, frequency, cv, beta, temperature)
+        if case is None and model_jet is not None:
+            raise CommandInputError("--model-jet scales the case file of --case: give --case FILE.toml too")
+        model_jet_m = None if model_jet is None else _number("--model-jet", model_jet)
+        across_n = _number("--across", across)
         result = pelton_design.preliminary_design(**inputs)
     except (CommandInputError, pelton_design.DesignError, WaterStateError) as exc:
         typer.echo(f"error: {exc}", err=True)
@@ -229,6 +247,14 @@ def design(
             written += list(_write_stl(result, stl))
         if report is not None:
             written.append(_write_report(result, report))
+        if case is not None:
+            from pelton_app.design_case import DesignCaseError, write_runner_case
+
+            try:
+                written.append(write_runner_case(result, case, model_jet_m, across_n))
+            except DesignCaseError as exc:
+                typer.echo(f"error: {exc}", err=True)
+                raise typer.Exit(2)
     except (OSError, ValueError) as exc:
         typer.echo(f"error: cannot write output files: {exc}", err=True)
         raise typer.Exit(2)

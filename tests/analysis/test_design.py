@@ -116,7 +116,14 @@ def test_bucket_count_follows_tygun():
 def test_low_head_design_is_warned_about_jet_ratio():
     d = design.preliminary_design(50.0, 1.0, jets=1)
     assert d.jet_ratio < design.JET_RATIO_LIMITS[0]
-    assert len(d.warnings) == 1 and "D/d_j" in d.warnings[0]
+    assert len(d.warnings) == 2 and "D/d_j" in d.warnings[0] and d.warnings[1].startswith("not a Pelton site: at H = 50 m")
+
+
+def test_a_head_below_the_built_pelton_units_is_no_pelton_site():
+    """The reference runner's jet ratio depends on the head alone and crosses 8 at about 93 m."""
+    assert design.reference_jet_ratio(92.0) < design.JET_RATIO_LIMITS[0] < design.reference_jet_ratio(94.0)
+    assert not any(w.startswith("not a Pelton site") for w in design.preliminary_design(500.0, 1.2, jets=2).warnings)
+    assert any(w.startswith("not a Pelton site") for w in design.preliminary_design(50.0, 10.0).warnings)
 
 
 def test_jets_too_small_for_any_synchronous_speed_are_infeasible():
