@@ -176,7 +176,8 @@ class JetTable(_Table):
 class MotionTable(_Table):
     """``[motion]``: how the bucket or runner moves (one of phi and rpm)."""
 
-    phi: float | None = Field(None, ge=0.0, le=2.0, description="Speed ratio phi = u/U0 of the bucket's pitch speed to the jet speed [-] (0: at rest, 0.5: best, 1: runaway).")
+    phi: float | None = Field(None, ge=0.0, le=2.0, description="Speed ratio phi = u/U0 of the bucket's pitch speed to the jet speed [-] (0: at rest, 0.5: Euler's best, 1: runaway): "
+                              "phi = u/sqrt(2gH) on the jet's own velocity head, pelton design's phi / Cv (analysis.turbine.jet_speed_ratio).")
     rpm: float | None = Field(None, ge=0.0, description="Runner speed [1/min].")
 
     @model_validator(mode="after")

@@ -75,7 +75,9 @@ JET_DIAMETER = 0.037
 JET_SPEED = 20.0
 """Default jet speed V_j [m/s]."""
 PHI = 0.47
-"""Default speed ratio u / V_j [-] (C_v / 2, thesis §3.1)."""
+"""Default speed ratio φ = u / V_j [-]: φ = u / √(2gH) on the jet's own velocity head
+(:func:`analysis.turbine.jet_speed_ratio`; Euler's optimum there is 0.5), a little below it as
+built runners run."""
 PITCH_RATIO = 20.0
 """Default pitch diameter over jet diameter D / d_j [-] (within the 8-30 of built runners)."""
 ALPHA = 0.1

@@ -23,10 +23,15 @@ _TABLE = (
     ("flow_m3_s", "flow", "m3/s", "{:.4g}"),
     ("jets", "jets", "-", "{}"),
     ("frequency_hz", "grid frequency", "Hz", "{:g}"),
+    ("cv", "nozzle velocity coefficient C_v", "-", "{:g}"),
+    ("beta_deg", "bucket exit angle beta", "deg", "{:g}"),
+    ("temperature_c", "water temperature", "degC", "{:g}"),
+    ("density_kg_m3", "water density rho", "kg/m3", "{:.1f}"),
     ("jet_velocity_m_s", "jet velocity", "m/s", "{:.3f}"),
     ("jet_diameter_m", "jet diameter", "m", "{:.4f}"),
     ("jet_reynolds", "jet Reynolds number", "-", "{:.3e}"),
-    ("phi", "peripheral velocity factor phi", "-", "{:.4f}"),
+    ("phi", "speed ratio phi = u / sqrt(2 g H)", "-", "{:.4f}"),
+    ("phi_jet", "  same on the jet's head, u / V_j (motion.phi)", "-", "{:.4f}"),
     ("bucket_speed_m_s", "bucket speed", "m/s", "{:.3f}"),
     ("speed_target_rpm", "reference speed (de Siervo & Lugaresi)", "rpm", "{:.1f}"),
     ("pole_pairs", "generator pole pairs", "-", "{}"),
@@ -155,9 +160,18 @@ def _write_stl(result, out_dir):
     )
 
 
+def _values(result):
+    """The design's numbers: its fields and φ on the jet's own head (:func:`analysis.turbine.jet_speed_ratio`)."""
+    from analysis.turbine import jet_speed_ratio
+
+    values = dataclasses.asdict(result)
+    values["phi_jet"] = float(jet_speed_ratio(result.phi, result.cv))
+    return values
+
+
 def _table(result):
     """Readable text table of a design."""
-    values = dataclasses.asdict(result)
+    values = _values(result)
     lines = [f"{label:<46} {fmt.format(values[key] * _SCALE.get(unit, 1)):>14}  {unit}"
              for key, label, unit, fmt in _TABLE]
     return "\n".join(lines)
@@ -260,7 +274,7 @@ def design(
         raise typer.Exit(2)
 
     if as_json:
-        typer.echo(json.dumps({**dataclasses.asdict(result), "files": [str(p) for p in written]}))
+        typer.echo(json.dumps({**_values(result), "files": [str(p) for p in written]}))
     else:
         typer.echo(_table(result))
         for path in written:
