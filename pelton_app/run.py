@@ -163,7 +163,7 @@ class Progress:
             from rich.progress import BarColumn, Progress as Bar, TextColumn, TimeRemainingColumn
 
             self.bar = Bar(TextColumn("t = {task.fields[t]:.4g} / {task.fields[t_end]:.4g} s"), BarColumn(), TextColumn("{task.percentage:>5.1f} %"),
-                           TextColumn("{task.fields[rate]:>8.0f} steps/s"), TextColumn("{task.fields[particles]} particles"),
+                           TextColumn("{task.fields[rate]:>8.0f} steps/s"), TextColumn("{task.fields[particles]} particles at the start"),
                            TextColumn("{task.fields[health]}"), TimeRemainingColumn(), console=Console(stderr=True), transient=False)
             self.task = self.bar.add_task("run", total=t_end, t=0.0, t_end=t_end, rate=0.0, particles=particles, health="")
             self.bar.start()
@@ -183,7 +183,7 @@ class Progress:
             session = (solver.time - self.t_start) / (self.t_end - self.t_start)
             eta = elapsed * (1.0 - session) / session if session > 0 else math.nan
             print(f"t = {solver.time:.4g} s of {self.t_end:.4g} s ({100 * fraction:.0f} %), {solver.steps} steps, {rate:.0f} steps/s, "
-                  f"{self.particles} particles{', ' + health if health else ''}, ETA {eta:.0f} s", file=sys.stderr, flush=True)
+                  f"{self.particles} particles at the start{', ' + health if health else ''}, ETA {eta:.0f} s", file=sys.stderr, flush=True)
 
     def close(self) -> None:
         if self.bar is not None:

@@ -386,7 +386,7 @@ def report_context(summary: Mapping, case_toml: str | None = None, table: Mappin
         ("status", summary.get("status")),
         ("device", summary.get("device", result.get("device"))),
         ("wall time [s]", summary.get("wall_s", result.get("wall_s"))),
-        ("particles", summary.get("particles", result.get("particles"))),
+        *_particle_counts(summary, result),
         ("time steps", summary.get("steps", result.get("steps"))),
         ("started", summary.get("started_at")),
         ("finished", summary.get("finished_at")),
@@ -421,6 +421,29 @@ def report_context(summary: Mapping, case_toml: str | None = None, table: Mappin
         "generated_by": _version(),
         "generated_at": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
     }
+
+
+def _particle_counts(summary: Mapping, result: Mapping) -> list[tuple[str, object]]:
+    """The run's particle counts, each named: at the start and at the end (fluid and wall
+    together), the fluid at the end, the fluid that left the domain, and the slots the solver
+    allocated (inlet buffers included).
+
+    Examples
+    --------
+    >>> _particle_counts({"particles": 1712, "particle_slots": 4252, "health": {"removed": 120}},
+    ...                  {"particles": 3168, "fluid_particles": 1500})  # doctest: +NORMALIZE_WHITESPACE
+    [('particles at the start (fluid and walls)', 1712), ('particles at the end (fluid and walls)', 3168),
+     ('fluid particles at the end', 1500), ('fluid particles that left the domain', 120), ('particle slots allocated', 4252)]
+    """
+    health = summary.get("health") if isinstance(summary.get("health"), Mapping) else {}
+    counts = (
+        ("particles at the start (fluid and walls)", summary.get("particles")),
+        ("particles at the end (fluid and walls)", result.get("particles")),
+        ("fluid particles at the end", result.get("fluid_particles")),
+        ("fluid particles that left the domain", health.get("removed", result.get("removed"))),
+        ("particle slots allocated", summary.get("particle_slots")),
+    )
+    return [(label, value) for label, value in counts if value is not None]
 
 
 def _version() -> str:

@@ -84,11 +84,29 @@ def _bucket(preset, jet_diameter, width, settings):
 
 
 def _print(data, as_json):
+    """Print named numbers: one JSON object at full precision, or a table at :func:`_readable`'s."""
     if as_json:
         typer.echo(json.dumps(data))
         return
     for key, value in data.items():
-        typer.echo(f"{key:>24}: {value}")
+        typer.echo(f"{key:>24}: {_readable(value)}")
+
+
+def _readable(value, nested=False):
+    """A value for the table: floats to six significant digits, also inside lists and mappings.
+
+    >>> _readable({"radius_m": 0.055499999999999994, "centre_m": [0.054656830292177536, 0.0], "name": "inlet", "n": 3})
+    "{'radius_m': 0.0555, 'centre_m': [0.0546568, 0], 'name': 'inlet', 'n': 3}"
+    >>> _readable(True), _readable(201.98475371996983), _readable("double-cup")
+    ('True', '201.985', 'double-cup')
+    """
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{key!r}: {_readable(item, True)}" for key, item in value.items()) + "}"
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_readable(item, True) for item in value) + "]"
+    return repr(value) if nested and isinstance(value, str) else str(value)
 
 
 def _write_csv(path, header, rows):

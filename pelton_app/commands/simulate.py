@@ -62,7 +62,7 @@ def simulate(
         typer.echo(f"interrupted at t = {_last_time(outcome.directory)}: continue with pelton simulate --resume --out {outcome.directory}", err=True)
     else:
         result = summary["result"]
-        typer.echo(f"{summary['name']}: {result['metric']} = {result['error']:.4g} ({summary['particles']} particles, "
+        typer.echo(f"{summary['name']}: {result['metric']} = {result['error']:.4g} ({summary['particles']} particles at the start, "
                    f"{summary['steps']} steps, {summary['wall_s']:.1f} s on {summary['device']})")
     typer.echo(f"run directory: {outcome.directory}")
     if outcome.exit_code:

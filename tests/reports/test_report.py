@@ -91,6 +91,8 @@ def test_headline_leads_with_the_answer_in_its_units(run_dir):
     assert "momentum flux ρ Q U0" in headline and "3.40 %" in headline  # the error, relative: in %
     assert "flagged" in headline and "near-wall pressure differs from the probe" in headline and "2D section" in headline
     assert headline.count("<img") == 1 and 'alt="film thickness"' in headline  # the main chart the case names
+    run = html[html.index('<section id="run">'):]
+    assert "<td>particles at the start (fluid and walls)</td><td>1234</td>" in run  # each count named
     settings = html[html.index('<section id="case">'):html.index('<section id="health">')]
     assert "<td><code>jet.velocity_m_s</code></td><td>5</td><td>m/s</td>" in settings
 
