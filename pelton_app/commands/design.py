@@ -100,6 +100,18 @@ def _write_curve(result, path):
     return [csv_path, png_path]
 
 
+_HEADLINE = (
+    ("pitch_diameter_m", "pitch diameter D"), ("jet_diameter_m", "jet diameter d_j"), ("n_buckets", "buckets z"),
+    ("speed_rpm", "synchronous speed"), ("pole_pairs", "generator pole pairs"), ("jet_velocity_m_s", "jet velocity V_j"),
+    ("phi", "speed ratio φ = u / √(2gH)"), ("efficiency_hydraulic", "hydraulic efficiency η_h"), ("power_w", "runner power P"),
+    ("torque_nm", "runner torque T"),
+)
+"""The rows a design's report opens with."""
+_UNITS = {"pitch_diameter_m": "m", "jet_diameter_m": "m", "bucket_width_m": "m", "speed_rpm": "rpm", "speed_target_rpm": "rpm",
+          "runaway_speed_rpm": "rpm", "jet_velocity_m_s": "m/s", "bucket_speed_m_s": "m/s", "power_w": "W", "hydraulic_power_w": "W",
+          "torque_nm": "N*m", "density_kg_m3": "kg/m**3", "kinematic_viscosity_m2_s": "m**2/s"}
+"""Units (pint text) of a design's numbers in its report."""
+
 _INPUT_FIELDS = ("head_m", "flow_m3_s", "jets", "frequency_hz", "temperature_c", "cv", "beta_deg")
 """Fields of a design that echo its inputs: the report's settings rather than its results."""
 
@@ -137,6 +149,12 @@ def _design_summary(result):
             ],
         },
         "versions": {"pelton": version("pelton"), "python": platform.python_version(), "numpy": np.__version__},
+        "presentation": {
+            "headline": [{"name": name, "label": label} for name, label in _HEADLINE],
+            "units": _UNITS,
+            "main_chart": "efficiency_phi",
+            "settings_units": {"head_m": "m", "flow_m3_s": "m**3/s", "frequency_hz": "Hz", "temperature_c": "degC", "cv": "", "beta_deg": "deg"},
+        },
     }
 
 

@@ -263,3 +263,6 @@ def test_pelton_design_report(tmp_path):
     assert html.count('<img src="data:image/svg+xml;base64,') == 2
     assert "<td>0.9249</td>" in html.replace('<td class="num">', "<td>")  # efficiency in the key numbers
     assert '<section id="flow">' not in html and '<section id="health">' not in html
+    headline = html[html.index('<section id="headline">'):html.index('<section id="curves">')]
+    assert "pitch diameter D" in headline and "<strong>1.223</strong></td><td>m</td>" in headline
+    assert "hydraulic efficiency against φ" in headline  # the design's main chart leads
