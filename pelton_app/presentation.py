@@ -150,7 +150,16 @@ def headline(module) -> list:
 
 def verdict(kind: str, result: Mapping, settings: Mapping) -> dict | None:
     """How the case judges a finished run (:func:`pelton_app.stability.classify`), as
-    ``{"status", "reason"}``; None for a case without an ``ACCEPTANCE`` or an empty result."""
+    ``{"status", "reason"}``; None for a case without an ``ACCEPTANCE`` or an empty result.
+
+    A case whose checks cannot read the result gets the status ``"not judged"`` with the reason,
+    so that the finished run's summary is written whatever its checks do.
+
+    Examples
+    --------
+    >>> verdict("bucket-static", {"case": "bucket-static", "error": 0.1}, {})["status"]  # no dim: its checks cannot judge it
+    'not judged'
+    """
     from pelton_app.stability import StabilityInputError, classify
 
     if not result:
@@ -159,6 +168,8 @@ def verdict(kind: str, result: Mapping, settings: Mapping) -> dict | None:
         judged = classify({"case": kind, "status": "ok", "result": dict(result), "settings": dict(settings)})
     except StabilityInputError:
         return None
+    except Exception as exc:  # a case's checks must not lose the run they judge; the reason is recorded
+        return {"status": "not judged", "reason": f"the case's checks could not read the result ({type(exc).__name__}: {exc})"}
     return {"status": judged.status, "reason": judged.reason}
 
 
