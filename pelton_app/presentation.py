@@ -17,7 +17,10 @@ A case module may declare, as data,
     ``{"relative": False, "unit": pint text, "label": words}`` (an absolute difference in the
     metric's own unit, e.g. of a pressure coefficient);
 ``TIME_UNIT``
-    the unit of its ``run.t_end`` and ``run.output_every`` (``"s"`` if it declares none).
+    the unit of its ``run.t_end`` and ``run.output_every`` (``"s"`` if it declares none);
+``VERDICT_CASE``
+    the case whose acceptance judges its runs, where that is another's (the ``runner``'s single
+    operating point is a ``bucket-rotating`` run).
 
 :func:`describe` turns them, the run's space dimension and its settings into the summary's
 ``presentation`` and ``verdict`` entries that :mod:`reports.html` shows (that module's
@@ -204,7 +207,7 @@ def describe(module, kind: str, result: Mapping, settings: Mapping, dim: int) ->
             "main_chart": getattr(module, "MAIN_CHART", None),
             "settings_units": settings_units(module),
         },
-        "verdict": verdict(kind, result, settings),
+        "verdict": verdict(getattr(module, "VERDICT_CASE", kind), result, settings),
     }
 
 

@@ -64,6 +64,9 @@ HEADLINE = (
 """The rows the report opens with: the sweep's peak (``pelton verify runner``) or one operating
 point (``pelton simulate``); a result shows the rows whose keys it holds."""
 MAIN_CHART = "efficiency_phi"
+VERDICT_CASE = bucket_rotating.NAME
+"""The case whose acceptance judges a ``pelton simulate`` run of this case: one operating point,
+a ``bucket-rotating`` run of the sector (the sweep itself has no acceptance)."""
 
 
 def prepare(dp=None, device="cpu", walls="adami", dim=None, *, preset="double-cup", bucket=None, phi=bucket_rotating.PHI, rpm=None,

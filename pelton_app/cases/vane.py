@@ -307,8 +307,8 @@ FORCE_BALANCE_TOLERANCE = 0.05
 
 def checks(result, settings):
     """The run's checks beyond its error: the force against the momentum balance of its outflow,
-    the share of the flow the gate sees."""
-    extras = result.extras
+    the share of the flow the gate sees, from a result or its stored dict."""
+    extras = getattr(result, "extras", result)
     balance = finite_number(extras.get("force_balance_ratio"))
     flow = finite_number(extras.get("gate_flow_ratio"))
     return [
@@ -319,3 +319,22 @@ def checks(result, settings):
 
 
 ACCEPTANCE = Acceptance(error=SPEED_LOSS_TOLERANCE, checks=checks)
+
+
+QUANTITIES = {
+    "t_s": ("s", False), "t_T": ("", False), "gate_particles": ("", False), "outflow_angle_deg": ("deg", False), "speed_ratio": ("", False),
+    "energy_ratio": ("", False), "gate_flow_ratio": ("", False), "force_x_N": ("N", True), "force_y_N": ("N", True),
+    "dp": ("m", False), "turning_deg": ("deg", False), "w2_over_w1": ("", False), "w2_over_w1_real_water": ("", False),
+    "outflow_angle_error_deg": ("deg", False), "energy_lost": ("", False), "force_ratio": ("", False), "wetted_length_m": ("m", False),
+}
+"""Units of the columns and result keys (pint text) and which are per metre of span in 2D
+(:mod:`pelton_app.presentation`)."""
+HEADLINE = (
+    ("w2_over_w1", "outlet speed ratio w2/w1", "w2_over_w1_real_water", "real water's boundary layers on this vane"),
+    ("outflow_angle_deg", "outflow angle", "turning_deg", "the vane's turning angle"),
+    ("energy_lost", "share of the jet's energy lost", None, ""),
+    ("force_ratio", "force along the jet / momentum balance with the measured outflow angle", 1.0, "momentum balance"),
+)
+"""The rows the report opens with (:mod:`pelton_app.presentation`)."""
+TIME_UNIT = "T"
+"""Unit of ``t_end`` and ``output_every``: the jet's transit time over the vane."""

@@ -3,10 +3,10 @@
 import pytest
 
 from pelton_app import presentation
-from pelton_app.cases import bucket_rotating, bucket_static, jet_plate, runner
+from pelton_app.cases import bucket_rotating, bucket_static, jet_plate, runner, vane
 from reports.quantities import unit_text
 
-PRESENTED = (jet_plate, bucket_static, bucket_rotating, runner)
+PRESENTED = (jet_plate, bucket_static, bucket_rotating, runner, vane)
 """The cases whose reports lead with a headline of their own."""
 
 
@@ -19,8 +19,7 @@ def test_every_stated_unit_is_a_unit_and_every_headline_quantity_has_one(module)
     for name, _, reference, _ in module.HEADLINE:
         assert name in stated, name
         assert not isinstance(reference, str) or reference in stated, reference
-    assert module.MAIN_CHART
-
+    assert module is vane or module.MAIN_CHART  # the vane's result draws no curve
 
 def test_a_section_states_its_loads_per_metre_of_span_and_a_3d_run_whole():
     in_2d, in_3d = presentation.units(bucket_rotating, 2), presentation.units(bucket_rotating, 3)
@@ -57,3 +56,11 @@ def test_the_verdict_is_the_stability_matrix_verdict():
     broken = presentation.describe(bucket_rotating, "bucket-rotating", {**result, "torque_balance_difference": 0.3}, {}, 2)["verdict"]
     assert broken["status"] == "silent failure" and "torque balance" in broken["reason"]
     assert presentation.verdict("runner", result, {}) is None  # the runner sweep has no acceptance of its own
+    point = presentation.describe(runner, "runner", {**result, "case": "runner"}, {}, 3)["verdict"]  # pelton simulate: one point
+    assert point["status"] == "within tolerance"
+
+
+def test_a_stored_vane_result_is_judged():
+    stored = {"case": "vane", "error": 0.03, "force_balance_ratio": 1.01, "gate_flow_ratio": 0.97, "penetration_worst": 0}
+    assert presentation.verdict("vane", stored, {})["status"] == "within tolerance"
+    assert unit_text(presentation.units(vane, 2)["force_x_N"]) == "N/m" and presentation.settings_units(vane)["run.t_end"] == "T"
