@@ -67,18 +67,31 @@ def _rounded(value):
     return value
 
 
-def _report(result):
-    """Readable text of one verification result."""
+def _report(result, module=None):
+    """Readable text of one verification result: the error as its metric measures it and each
+    number with the unit its case states (:mod:`pelton_app.presentation`; a 2D run's loads per
+    metre of span)."""
+    from pelton_app import presentation
+    from reports.html import error_text
+    from reports.quantities import DIMENSIONLESS, unit_text
+
     d = result.to_dict()
     extras = {k: v for k, v in d.items() if k not in CONTRACT_KEYS}
+    units = presentation.units(module, int(extras.get("dim") or module.DIMS[0])) if module is not None else {}
+    form = getattr(module, "ERROR_FORMAT", {"relative": True})
+    error = f"{result.error:.4e} ({error_text(result.error, form)})" if form.get("relative", True) else (error_text(result.error, form) or "n/a")
     lines = [
         f"{'case':<16} {result.case}",
         f"{'metric':<16} {result.metric}",
-        f"{'error':<16} {result.error:.4e} ({100.0 * result.error:.2f} %)",
+        f"{'error':<16} {error}",
         f"{'reference':<16} {result.reference}",
-        f"{'run':<16} {result.particles} particles, {result.steps} steps, {result.wall_s:.1f} s on {result.device}",
+        f"{'run':<16} {result.particles} particles at the end, {result.steps} steps, {result.wall_s:.1f} s on {result.device}",
     ]
-    lines += [f"{key:<16} {_format_extra(value)}" for key, value in extras.items() if key != "curves"]
+    for key, value in extras.items():
+        if key == "curves":
+            continue
+        unit = unit_text(units[key]) if key in units and isinstance(value, (int, float)) and not isinstance(value, bool) else DIMENSIONLESS
+        lines.append(f"{key:<16} {_format_extra(value)}" + ("" if unit == DIMENSIONLESS else f" {unit}"))
     return "\n".join(lines)
 
 
@@ -123,7 +136,7 @@ def verify(
             _run_study(case, dim_value, walls, device, json_)
         else:
             result = module.run(dp=dp_value, device=device, walls=walls, dim=dim_value)
-            typer.echo(result.to_json() if json_ else _report(result))
+            typer.echo(result.to_json() if json_ else _report(result, module))
             if plots is not None:
                 for path in write_plots(result, plots):
                     typer.echo(f"plot: {path}", err=True)

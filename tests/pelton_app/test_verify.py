@@ -252,3 +252,22 @@ def test_geometry_and_probes_follow_the_runs_smoothing_length():
 def test_a_gravity_override_is_refused_in_one_line(case):
     with pytest.raises(VerifyInputError, match=r"^physics.gravity cannot be overridden"):
         cases.CASES[case].prepare(dim=2, physics={"gravity": [0.0, -1.0, 0.0]})
+
+
+def test_text_output_states_each_unit_and_the_error_as_its_metric_measures_it(runner, app, monkeypatch):
+    """A 2D section's force reads per metre of span; an absolute Cp difference is not a percentage."""
+    from pelton_app.cases import bucket_static
+
+    def run(dp=None, device="cpu", walls="adami", dim=None):
+        return VerifyResult("fake", "RMS of Cp - Cp_measured", 0.154, "taps", 0.5, 100, 10, device,
+                            {"dim": 2, "force_jet_N": 2.5e6, "outflow_angle_deg": 89.0, "walls": walls})
+
+    fake = types.SimpleNamespace(**{k: getattr(bucket_static, k) for k in ("DIMS", "DEFAULT_DP", "DP_SERIES", "EXTENTS", "QUANTITIES", "ERROR_FORMAT")},
+                                 NAME="fake", SUMMARY="a fake", METRIC="m", REFERENCE="r", run=run)
+    monkeypatch.setitem(cases.CASES, "fake", fake)
+    result = runner.invoke(app, ["verify", "fake"])
+    assert result.exit_code == 0, result.output
+    lines = {line.split()[0]: line for line in result.stdout.splitlines()}
+    assert lines["error"].split(None, 1)[1] == "0.154 (RMS ΔCp, absolute)"
+    assert lines["force_jet_N"].endswith("2.5e+06 N/m") and lines["outflow_angle_deg"].endswith("89 °")
+    assert lines["walls"].endswith("adami")
