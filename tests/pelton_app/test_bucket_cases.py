@@ -60,6 +60,23 @@ def test_static_section_says_how_far_it_is_from_the_bucket(static_2d):
     assert x["plausibility_warnings"], "the coarse 2D section is far from the bucket and must say so"
 
 
+def test_static_section_report_leads_with_cp_and_beta_per_metre_of_span(static_2d):
+    """The report of the 2D run: its headline first, the force in N/m, β in degrees against the
+    observed 142.4, the error as an absolute Cp difference, the warnings and the notice."""
+    from pelton_app import presentation
+    from reports.html import render_html, report_context
+
+    result = static_2d.to_dict()
+    summary = {"case": "bucket-static", "result": result, **presentation.describe(bucket_static, "bucket-static", result, {}, 2)}
+    html = render_html(report_context(summary))
+    headline = html[html.index('<section id="headline">'):html.index('<section id="curves">')]
+    assert html.index('<section id="headline">') < html.index('<section id="results">')
+    assert "<td>N/m</td>" in headline and "<td>°</td>" in headline and "observed, Klemetsen (2010)" in headline
+    assert f"{static_2d.error:.4g} (RMS ΔCp, absolute)" in headline and "%</span>" not in headline
+    assert "outflow angle far from the observed" in headline and "2D section" in headline
+    assert 'alt="Centreline wall pressure"' in headline
+
+
 def test_static_bucket_half_with_its_jet_plane_as_mirror_gives_the_whole_answer():
     """3D at dp = 6 mm (the 0.1 m bucket is 16 spacings long, so the half's wall lattice is the
     whole one's half) for 4 ms, the jet just past the cup's bottom: the half run with the mirror
