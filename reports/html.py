@@ -55,7 +55,7 @@ from pathlib import Path
 
 import numpy as np
 
-from reports.quantities import DIMENSIONLESS, format_number, is_scalar, quantity, unit_text
+from reports.quantities import DIMENSIONLESS, UnitTextError, format_number, is_scalar, quantity, unit_text
 
 CONTRACT_KEYS = ("case", "metric", "error", "reference", "wall_s", "particles", "steps", "device")
 """Keys of a verification result that are not extras (ARCHITECTURE.md)."""
@@ -292,8 +292,6 @@ def settings_rows(settings: Mapping, units: Mapping | None = None) -> list[tuple
 
 def _unit_or_words(unit: str) -> str:
     """:func:`reports.quantities.unit_text`, or the text itself where pint knows no such unit."""
-    from reports.quantities import UnitTextError
-
     try:
         return unit_text(unit)
     except UnitTextError:
@@ -339,7 +337,8 @@ def report_context(summary: Mapping, case_toml: str | None = None, table: Mappin
     ----------
     summary : mapping
         As ``summary.json`` (``case, name, description, result, settings, wall_s, device,
-        particles, steps, started_at, finished_at, status, cause, versions, health``); every
+        particles, particle_slots, steps, started_at, finished_at, status, cause, versions,
+        health, presentation, verdict``; the module's description gives the last two); every
         key is optional.
     case_toml : str, optional
         Text of the resolved case file.
@@ -376,8 +375,13 @@ def report_context(summary: Mapping, case_toml: str | None = None, table: Mappin
     except (ValueError, TypeError, AttributeError) as err:
         raise ReportInputError(f"cannot draw the results: {err}") from None
     health = summary.get("health") or {}
-    error = result.get("error")
-    numbers = key_numbers(result, units)
+    try:
+        numbers = key_numbers(result, units)
+        headline = headline_rows(result, shown.get("headline") or [], units)
+        error = error_text(result.get("error"), shown.get("error"))
+        settings = settings_rows(summary.get("settings") or {}, shown.get("settings_units"))
+    except UnitTextError as err:
+        raise ReportInputError(f"summary.json's presentation: {err}") from None
     physics = [p for p in histories if not p.group.health]
     if not main_chart and physics:
         main_chart, physics = physics[:1], physics[1:]
@@ -398,11 +402,11 @@ def report_context(summary: Mapping, case_toml: str | None = None, table: Mappin
         "status": summary.get("status"),
         "cause": summary.get("cause"),
         "case_toml": case_toml,
-        "settings": settings_rows(summary.get("settings") or {}, shown.get("settings_units")),
+        "settings": settings,
         "metric": result.get("metric"),
-        "error": error_text(error, shown.get("error")),
+        "error": error,
         "reference": result.get("reference"),
-        "headline": headline_rows(result, shown.get("headline") or [], units),
+        "headline": headline,
         "verdict": {"status": verdict.get("status"), "reason": verdict.get("reason")} if verdict.get("status") else None,
         "warnings": [str(w) for w in [*(result.get("warnings") or []), *(result.get("plausibility_warnings") or [])]],
         "notices": [str(n) for n in result.get("notices") or []],

@@ -146,6 +146,9 @@ def test_bad_run_directories_name_the_problem(tmp_path):
     (tmp_path / "summary.json").write_text(json.dumps({"result": {"curves": [{"name": "cp", "series": [{"x": [1]}]}]}}))
     with pytest.raises(ReportInputError, match="cannot draw the results: curve 'cp'"):
         write_report(tmp_path)
+    (tmp_path / "summary.json").write_text(json.dumps({"result": {"force_N": 1.0}, "presentation": {"units": {"force_N": "newtn"}}}))
+    with pytest.raises(ReportInputError, match="summary.json's presentation: 'newtn' is not a unit"):
+        write_report(tmp_path)
     (tmp_path / "summary.json").write_text("{}")
     (tmp_path / "timeseries.csv").write_text("t_s,force_N\n0.0,1.0\n0.1,abc\n")
     with pytest.raises(ReportInputError, match="line 3, column 'force_N': 'abc' is not a number"):
