@@ -23,10 +23,15 @@ _TABLE = (
     ("flow_m3_s", "flow", "m3/s", "{:.4g}"),
     ("jets", "jets", "-", "{}"),
     ("frequency_hz", "grid frequency", "Hz", "{:g}"),
+    ("cv", "nozzle velocity coefficient C_v", "-", "{:g}"),
+    ("beta_deg", "bucket exit angle beta", "deg", "{:g}"),
+    ("temperature_c", "water temperature", "degC", "{:g}"),
+    ("density_kg_m3", "water density rho", "kg/m3", "{:.1f}"),
     ("jet_velocity_m_s", "jet velocity", "m/s", "{:.3f}"),
     ("jet_diameter_m", "jet diameter", "m", "{:.4f}"),
     ("jet_reynolds", "jet Reynolds number", "-", "{:.3e}"),
-    ("phi", "peripheral velocity factor phi", "-", "{:.4f}"),
+    ("phi", "speed ratio phi = u / sqrt(2 g H)", "-", "{:.4f}"),
+    ("phi_jet", "  same on the jet's head, u / V_j (motion.phi)", "-", "{:.4f}"),
     ("bucket_speed_m_s", "bucket speed", "m/s", "{:.3f}"),
     ("speed_target_rpm", "reference speed (de Siervo & Lugaresi)", "rpm", "{:.1f}"),
     ("pole_pairs", "generator pole pairs", "-", "{}"),
@@ -95,6 +100,18 @@ def _write_curve(result, path):
     return [csv_path, png_path]
 
 
+_HEADLINE = (
+    ("pitch_diameter_m", "pitch diameter D"), ("jet_diameter_m", "jet diameter d_j"), ("n_buckets", "buckets z"),
+    ("speed_rpm", "synchronous speed"), ("pole_pairs", "generator pole pairs"), ("jet_velocity_m_s", "jet velocity V_j"),
+    ("phi", "speed ratio φ = u / √(2gH)"), ("efficiency_hydraulic", "hydraulic efficiency η_h"), ("power_w", "runner power P"),
+    ("torque_nm", "runner torque T"),
+)
+"""The rows a design's report opens with."""
+_UNITS = {"pitch_diameter_m": "m", "jet_diameter_m": "m", "bucket_width_m": "m", "speed_rpm": "rpm", "speed_target_rpm": "rpm",
+          "runaway_speed_rpm": "rpm", "jet_velocity_m_s": "m/s", "bucket_speed_m_s": "m/s", "power_w": "W", "hydraulic_power_w": "W",
+          "torque_nm": "N*m", "density_kg_m3": "kg/m**3", "kinematic_viscosity_m2_s": "m**2/s"}
+"""Units (pint text) of a design's numbers in its report."""
+
 _INPUT_FIELDS = ("head_m", "flow_m3_s", "jets", "frequency_hz", "temperature_c", "cv", "beta_deg")
 """Fields of a design that echo its inputs: the report's settings rather than its results."""
 
@@ -132,6 +149,12 @@ def _design_summary(result):
             ],
         },
         "versions": {"pelton": version("pelton"), "python": platform.python_version(), "numpy": np.__version__},
+        "presentation": {
+            "headline": [{"name": name, "label": label} for name, label in _HEADLINE],
+            "units": _UNITS,
+            "main_chart": "efficiency_phi",
+            "settings_units": {"head_m": "m", "flow_m3_s": "m**3/s", "frequency_hz": "Hz", "temperature_c": "degC", "cv": "", "beta_deg": "deg"},
+        },
     }
 
 
@@ -155,9 +178,18 @@ def _write_stl(result, out_dir):
     )
 
 
+def _values(result):
+    """The design's numbers: its fields and φ on the jet's own head (:func:`analysis.turbine.jet_speed_ratio`)."""
+    from analysis.turbine import jet_speed_ratio
+
+    values = dataclasses.asdict(result)
+    values["phi_jet"] = float(jet_speed_ratio(result.phi, result.cv))
+    return values
+
+
 def _table(result):
     """Readable text table of a design."""
-    values = dataclasses.asdict(result)
+    values = _values(result)
     lines = [f"{label:<46} {fmt.format(values[key] * _SCALE.get(unit, 1)):>14}  {unit}"
              for key, label, unit, fmt in _TABLE]
     return "\n".join(lines)
@@ -190,6 +222,17 @@ ReportOption = Annotated[
     Path | None,
     typer.Option("--report", metavar="FILE", help="Write an HTML report of the design (key numbers, curves) to FILE."),
 ]
+CaseOption = Annotated[
+    Path | None,
+    typer.Option("--case", metavar="FILE", help="Write a runner-sector case file (3 buckets, 3D, half domain) that pelton simulate FILE runs."),
+]
+ModelJetOption = Annotated[
+    str | None,
+    typer.Option("--model-jet", metavar="M", help="With --case: the model's jet diameter (m), Froude-scaled; full scale if omitted."),
+]
+AcrossOption = Annotated[
+    str, typer.Option("--across", metavar="N", help="With --case: particles across the jet, d_j/dp (at least 6).")
+]
 StlOption = Annotated[
     Path | None, typer.Option("--stl", metavar="DIR", help="Write the runner geometry as STL files into DIR.")
 ]
@@ -207,6 +250,9 @@ def design(
     curve: CurveOption = None,
     stl: StlOption = None,
     report: ReportOption = None,
+    case: CaseOption = None,
+    model_jet: ModelJetOption = None,
+    across: AcrossOption = "10",
 ):
     """Preliminary design of a Pelton turbine: jets, speed, runner size, power and torque.
 
@@ -214,6 +260,10 @@ def design(
     """
     try:
         inputs = _design_inputs(head, flow, jets, frequency, cv, beta, temperature)
+        if case is None and model_jet is not None:
+            raise CommandInputError("--model-jet scales the case file of --case: give --case FILE.toml too")
+        model_jet_m = None if model_jet is None else _number("--model-jet", model_jet)
+        across_n = _number("--across", across)
         result = pelton_design.preliminary_design(**inputs)
     except (CommandInputError, pelton_design.DesignError, WaterStateError) as exc:
         typer.echo(f"error: {exc}", err=True)
@@ -229,12 +279,20 @@ def design(
             written += list(_write_stl(result, stl))
         if report is not None:
             written.append(_write_report(result, report))
+        if case is not None:
+            from pelton_app.design_case import DesignCaseError, write_runner_case
+
+            try:
+                written.append(write_runner_case(result, case, model_jet_m, across_n))
+            except DesignCaseError as exc:
+                typer.echo(f"error: {exc}", err=True)
+                raise typer.Exit(2)
     except (OSError, ValueError) as exc:
         typer.echo(f"error: cannot write output files: {exc}", err=True)
         raise typer.Exit(2)
 
     if as_json:
-        typer.echo(json.dumps({**dataclasses.asdict(result), "files": [str(p) for p in written]}))
+        typer.echo(json.dumps({**_values(result), "files": [str(p) for p in written]}))
     else:
         typer.echo(_table(result))
         for path in written:

@@ -40,9 +40,9 @@ def simulate(
 
     try:
         case_file, directory = runs.plan(case, out, resume, set_ or (), force)
-        import warp as wp
+        from pelton_app.warp_start import start_warp
 
-        wp.config.log_level = wp.LOG_WARNING  # keep Warp's start-up and compile messages off stdout
+        start_warp(device or case_file.run.device)  # Warp's start-up and compile messages kept to what concerns the run
         prepared = casefile.prepare(case_file, device)
         runs.check_directory(directory, resume, force)
     except (casefile.CaseError, runs.RunError) as exc:
@@ -62,7 +62,7 @@ def simulate(
         typer.echo(f"interrupted at t = {_last_time(outcome.directory)}: continue with pelton simulate --resume --out {outcome.directory}", err=True)
     else:
         result = summary["result"]
-        typer.echo(f"{summary['name']}: {result['metric']} = {result['error']:.4g} ({summary['particles']} particles, "
+        typer.echo(f"{summary['name']}: {result['metric']} = {result['error']:.4g} ({summary['particles']} particles at the start, "
                    f"{summary['steps']} steps, {summary['wall_s']:.1f} s on {summary['device']})")
     typer.echo(f"run directory: {outcome.directory}")
     if outcome.exit_code:
