@@ -13,16 +13,18 @@ A run directory holds
 ``timeseries.csv``              one row per write instant: ``t_s``, then the case's columns,
                                 then ``steps`` and ``wall_s``
 ``snapshots/particles.pvd``     the ParaView series of ``particles_NNNNNN.vtp``
-``checkpoint/solver.npz``       the solver's state at the last checkpoint
-``checkpoint/series.npz``       the time series up to it
+``checkpoint/solver.npz``       the last checkpoint, in one file: the solver's whole state
+                                (particles, clock, inlets, body-load series), the time series up
+                                to it and what the case's sampling carries (``Prepared.memory``)
 ``report.html``, ``report.pdf`` the report (``reports.html``, ``reports.pdf``)
 =============================== ===============================================================
 
 Every file is written under a temporary name and renamed, so a run killed at any moment leaves
 only whole files; ``--resume`` continues from the checkpoint and repeats the uninterrupted run
 bit for bit on the CPU (the write instants are fixed from the start,
-:func:`pelton_app.cases.case.write_instants`). A first Ctrl-C stops at the next write instant
-with a checkpoint there; a second stops at once (the last checkpoint stays).
+:func:`pelton_app.cases.case.write_instants`). A first Ctrl-C stops after the time step in
+progress (:meth:`sph.Solver.request_stop`) and writes a checkpoint there; a second stops at once
+(the last checkpoint stays).
 """
 
 from __future__ import annotations
@@ -50,7 +52,14 @@ TIMESERIES_FILE = "timeseries.csv"
 SNAPSHOT_DIR = "snapshots"
 CHECKPOINT_DIR = "checkpoint"
 SOLVER_CHECKPOINT = "solver.npz"
-SERIES_CHECKPOINT = "series.npz"
+LOCK_FILE = ".pelton.lock"
+"""The lock file of a run directory (:class:`RunLock`)."""
+SERIES_PREFIX = "series:"
+"""Prefix of the time series' arrays in the checkpoint (:meth:`pelton_app.cases.case.Series.to_arrays`)."""
+MEMORY_PREFIX = "memory:"
+"""Prefix of the case's ``Prepared.memory`` arrays in the checkpoint."""
+WALL_KEY = "run:wall_s"
+"""The checkpoint's entry of the stepping wall time up to it, over all sessions [s]."""
 RUN_FILES = (CASE_FILE, SUMMARY_FILE, TIMESERIES_FILE, SNAPSHOT_DIR, CHECKPOINT_DIR, "report.html", "report.pdf")
 """What a run writes into its directory (and what ``--force`` removes first)."""
 RUN_COLUMNS = ("steps", "wall_s")
@@ -62,10 +71,6 @@ PLAIN_PROGRESS_S = 30.0
 
 class RunError(Exception):
     """A run that is refused before it starts (its directory); the message names the problem."""
-
-
-class Stopped(Exception):
-    """The run stopped at a write instant after a Ctrl-C (checkpoint written)."""
 
 
 @dataclass
@@ -190,10 +195,11 @@ class Progress:
 
 
 class _Interrupts:
-    """SIGINT handling while a run steps: the first asks for a stop at the next write instant,
-    the second raises KeyboardInterrupt at once."""
+    """SIGINT handling while a run steps: the first asks the solver to stop after the step in
+    progress (:meth:`sph.Solver.request_stop`), the second raises KeyboardInterrupt at once."""
 
-    def __init__(self):
+    def __init__(self, solver):
+        self.solver = solver
         self.requested = False
         self.previous = None
 
@@ -208,7 +214,8 @@ class _Interrupts:
         if self.requested:
             raise KeyboardInterrupt
         self.requested = True
-        print("stopping at the next write instant (Ctrl-C again to stop now)", file=sys.stderr, flush=True)
+        self.solver.request_stop()
+        print("stopping after this time step with a checkpoint (Ctrl-C again to stop now)", file=sys.stderr, flush=True)
 
     def __exit__(self, *exc):
         if self.previous is not None:
@@ -261,6 +268,8 @@ def plan(case_arg: str | None, out: str | os.PathLike | None, resume: bool, sets
                 status = json.loads(summary.read_text()).get("status")
             except (OSError, ValueError, AttributeError):
                 status = None
+            if status == "finished" and not (directory / "report.html").is_file():
+                raise RunError(f"{directory} holds a finished run without its report: write it with pelton report {directory}")
             if status == "finished":
                 raise RunError(f"{directory} holds a finished run: nothing to resume (use --force to run it again, or another --out)")
         case = casefile.load(str(directory / CASE_FILE))
@@ -270,20 +279,71 @@ def plan(case_arg: str | None, out: str | os.PathLike | None, resume: bool, sets
     return case, directory
 
 
-def check_directory(directory: Path, resume: bool, force: bool) -> None:
-    """Refuse to start a new run where a run is (unless ``force``); called once the case has
-    passed all its checks, so a bad case is named first.
+class RunLock:
+    """An exclusive lock on a run directory, held while one ``pelton simulate`` writes it.
+
+    An advisory ``flock`` on :data:`LOCK_FILE` in the directory (the file holds the owner's
+    process id, for the message): the operating system releases it when the process ends, killed
+    or not, so a stale lock never blocks a resume. ``--force`` and ``--resume`` take it too, so
+    neither can replace or continue the files of a run still going.
+    """
+
+    def __init__(self, directory: Path):
+        self.path = Path(directory) / LOCK_FILE
+        self.fd = None
+
+    def acquire(self) -> "RunLock":
+        """Take the lock (creating the directory); RunError if it cannot be written or another
+        process holds it."""
+        import fcntl
+
+        directory = self.path.parent
+        try:
+            directory.mkdir(parents=True, exist_ok=True)
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as exc:
+            raise RunError(f"cannot write the run directory {directory}: {exc.strerror or exc}: choose a writable --out") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            owner = os.read(fd, 32).decode(errors="replace").strip() or "unknown"
+            os.close(fd)
+            raise RunError(f"{directory} is in use by another run (process {owner}): wait for it to end, or use another --out") from None
+        os.ftruncate(fd, 0)
+        os.write(fd, f"{os.getpid()}\n".encode())
+        self.fd = fd
+        return self
+
+    def release(self) -> None:
+        """Give the lock up (the lock file stays: removing it would race with a waiting run)."""
+        if self.fd is not None:
+            os.close(self.fd)
+            self.fd = None
+
+
+def check_directory(directory: Path, resume: bool, force: bool) -> RunLock:
+    """Lock the run directory and refuse to start a new run where a run is (unless ``force``);
+    called once the case has passed all its checks, so a bad case is named first.
+
+    Returns
+    -------
+    RunLock
+        Held; :func:`simulate` runs under it (the process's end releases it).
 
     Raises
     ------
     RunError
-        For a directory that is a file, or that holds a run and neither resume nor force is set.
+        For a directory that is a file or cannot be written, that another run holds, or that
+        holds a run while neither resume nor force is set.
     """
     if directory.exists() and not directory.is_dir():
         raise RunError(f"--out {directory} is a file, not a directory")
     found = holds_run(directory) if directory.is_dir() else None
+    lock = RunLock(directory).acquire()
     if found and not (resume or force):
+        lock.release()
         raise RunError(f"{directory} already holds a run ({found}): use --resume to continue it, --force to start over, or another --out")
+    return lock
 
 
 def simulate(case: casefile.Case, directory: Path, prepared, resume: bool = False, pdf: bool = False, report: bool = True) -> Outcome:
@@ -307,9 +367,9 @@ def simulate(case: casefile.Case, directory: Path, prepared, resume: bool = Fals
     Outcome
         Exit code 0 (finished), 1 (failed: a health check stopped it) or 130 (interrupted).
     """
-    from sph import HealthError, Solver
+    from sph import HealthError, SceneError, Solver
 
-    from pelton_app.cases.case import Series, drive, write_instants
+    from pelton_app.cases.case import Interrupted, Series, drive, write_instants
 
     resolved = casefile.resolved(case, prepared.settings, prepared.physics, prepared.scene.dim)
     device = prepared.settings.get("device", "cpu")
@@ -329,17 +389,21 @@ def simulate(case: casefile.Case, directory: Path, prepared, resume: bool = Fals
     solver = Solver(prepared.scene, prepared.physics, device=device)
     series = Series()
     restored = resume and (checkpoint / SOLVER_CHECKPOINT).is_file()
+    extra = {}
     if restored:
-        solver.load_checkpoint(checkpoint / SOLVER_CHECKPOINT)
-        if (checkpoint / SERIES_CHECKPOINT).is_file():
-            series = Series.load(checkpoint / SERIES_CHECKPOINT)
-        kept = int(np.count_nonzero(np.asarray(series.scalars.get("t_s", []), float) <= solver.time))
-        series = series.head(kept)
+        try:
+            extra = solver.load_checkpoint(checkpoint / SOLVER_CHECKPOINT)
+        except SceneError as exc:
+            raise RunError(f"cannot resume: {exc}: restore the run's own {CASE_FILE} if it was edited, or start over with "
+                           f"--force (or remove {checkpoint} to run again from the start)") from None
+        series = Series.from_arrays({k[len(SERIES_PREFIX):]: v for k, v in extra.items() if k.startswith(SERIES_PREFIX)})
+        prepared.memory.clear()
+        prepared.memory.update({k[len(MEMORY_PREFIX):]: v for k, v in extra.items() if k.startswith(MEMORY_PREFIX)})
         try:
             started = json.loads((directory / SUMMARY_FILE).read_text()).get("started_at", started)
         except (OSError, ValueError, AttributeError):
             pass  # no summary yet (the run was killed): this session's start stands
-    wall_before = float(series.scalars["wall_s"][-1]) if len(series) else 0.0
+    wall_before = float(extra.get(WALL_KEY, 0.0))
     steps_before = solver.steps
 
     snapshots = None
@@ -358,25 +422,24 @@ def simulate(case: casefile.Case, directory: Path, prepared, resume: bool = Fals
     n_instants = len(write_instants(prepared.t_end, prepared.output_every))
     particles = int(prepared.scene.n_fluid + prepared.scene.n_boundary)
     progress = Progress(prepared.t_end, particles, solver.time, steps_before)
-    interrupts = _Interrupts()
+    interrupts = _Interrupts(solver)
 
     def sample(s):
         return {**prepared.sample(s), "steps": s.steps, "wall_s": wall_before + s.wall_s}
 
     def save_checkpoint(s, ser):
-        ser.save(checkpoint / SERIES_CHECKPOINT)  # first: a kill between the two leaves a longer series, trimmed on resume
-        s.save_checkpoint(checkpoint / SOLVER_CHECKPOINT)
+        extra = {SERIES_PREFIX + k: v for k, v in ser.to_arrays().items()}
+        extra.update({MEMORY_PREFIX + k: v for k, v in prepared.memory.items()}, **{WALL_KEY: wall_before + s.wall_s})
+        s.save_checkpoint(checkpoint / SOLVER_CHECKPOINT, extra)
 
     def on_output(s, ser):
         k = len(ser)
         write_timeseries(directory / TIMESERIES_FILE, ser)
         if snapshots is not None and (k % case.run.snapshot_every == 0 or k == n_instants):
             snapshots.write(s.fields())
-        if k % case.run.checkpoint_every == 0 or k == n_instants or interrupts.requested:
+        if k % case.run.checkpoint_every == 0 or k == n_instants:
             save_checkpoint(s, ser)
         progress.update(s)
-        if interrupts.requested and k < n_instants:
-            raise Stopped
 
     summary = {"case": case.kind, "name": case.case.name, "description": case.case.description, "result": {},
                "settings": resolved.to_dict(), "wall_s": None, "device": device, "particles": particles,
@@ -385,7 +448,11 @@ def simulate(case: casefile.Case, directory: Path, prepared, resume: bool = Fals
     code = 0
     try:
         with interrupts:
-            result = drive(replace(prepared, sample=sample), device, on_output=on_output, solver=solver, series=series)
+            try:
+                result = drive(replace(prepared, sample=sample), device, on_output=on_output, solver=solver, series=series)
+            except Interrupted:
+                save_checkpoint(solver, series)  # a second Ctrl-C here leaves the last one (written by a rename)
+                raise
         result = replace(result, wall_s=wall_before + solver.wall_s)
         summary.update(status="finished", result=result.to_dict())
     except HealthError as exc:
@@ -393,7 +460,7 @@ def simulate(case: casefile.Case, directory: Path, prepared, resume: bool = Fals
         summary["health"].update(cause=exc.cause, time_s=exc.time, step=exc.step, particle=exc.particle,
                                  position_m=None if exc.position is None else [float(v) for v in exc.position], details=exc.details)
         code = 1
-    except (Stopped, KeyboardInterrupt):
+    except (Interrupted, KeyboardInterrupt):
         summary.update(status="interrupted", cause="stopped by the user (Ctrl-C); continue with --resume")
         code = 130
     finally:

@@ -36,6 +36,8 @@ from sph.turbulence import make_sps_stress_kernel
 from sph.walls import make_adami_wall_kernel
 
 _INT_MAX = 2**31 - 1
+_EXTRA = "extra:"
+"""Prefix of the caller's arrays in a checkpoint file (:meth:`Solver.save_checkpoint`)."""
 
 
 def _slot_plan(scene: Scene, support: float):
@@ -109,6 +111,7 @@ class Solver:
         self._pool = ThreadPoolExecutor(self.cpu_threads) if self.cpu_threads > 1 else None
         self._kernels()
         self._graph = None
+        self.stop_requested = False
         self._primed = False  # leapfrog: the rates of the current state are known
         self._series_t, self._series_dt, self._series_f, self._series_m = [], [], [], []
         self.wall_s = 0.0
@@ -403,8 +406,9 @@ class Solver:
                     wp.capture_while(self.keep_going, self.step)
                 self._graph = capture.graph
             wp.capture_launch(self._graph)
-        else:
-            wp.capture_while(self.keep_going, self.step)
+        else:  # capture_while's own CPU loop, which also ends at a stop request
+            while self.keep_going.numpy()[0] and not self.stop_requested:
+                self.step()
 
     def _drain(self):
         """Read the series buffer and the health counters (the only host synchronisation)."""
@@ -424,7 +428,8 @@ class Solver:
     def run(self, t_end: float, output_every: float | None = None, on_output=None) -> None:
         """Advance to ``t_end`` [s]; call ``on_output(solver)`` every ``output_every`` [s] of
         simulated time (and at the end). Raises :class:`~sph.health.HealthError` when a health
-        check fires; what was output before stays valid."""
+        check fires; what was output before stays valid. Returns early, between two steps, after
+        :meth:`request_stop`."""
         if not np.isfinite(t_end) or t_end < self.time:
             raise ValueError(f"t_end = {t_end} s lies before the current time {self.time} s")
         targets = [t_end] if not output_every else list(np.arange(self.time + output_every, t_end, output_every)) + [t_end]
@@ -432,10 +437,12 @@ class Solver:
         try:
             for target in targets:
                 self.t_stop.fill_(float(target))
-                while self.time < target * (1.0 - 1e-12):
+                while self.time < target * (1.0 - 1e-12) and not self.stop_requested:
                     self.keep_going.fill_(1)
                     self._advance()
                     self._drain()
+                if self.stop_requested:
+                    return
                 if on_output is not None:
                     on_output(self)
         finally:
@@ -448,7 +455,7 @@ class Solver:
         self.step_stop.fill_(target)
         self.t_stop.fill_(np.inf)
         try:
-            while self.steps < target:
+            while self.steps < target and not self.stop_requested:
                 self.keep_going.fill_(1)
                 self._advance()
                 self._drain()
@@ -457,11 +464,27 @@ class Solver:
             wp.synchronize_device(self.device)
             self.wall_s += _time.perf_counter() - start
 
+    def request_stop(self) -> None:
+        """Make :meth:`run` and :meth:`run_steps` return after the step in progress (for a
+        Ctrl-C: safe to call from a signal handler, it only sets a flag).
+
+        The state is then that of a whole step, so :meth:`save_checkpoint` written at that point
+        resumes exactly. On the CPU the step loop checks the flag every step; on CUDA the captured
+        loop runs on until its output time or a full series buffer (``series_capacity`` steps).
+        """
+        self.stop_requested = True
+
     def _state_arrays(self) -> dict:
-        """The device arrays that carry the state from one step to the next."""
-        state = {"pos": self.pos, "vel": self.vel, "rho": self.rho, "mass": self.mass, "kind": self.kind, "pid": self.pid,
-                 "t": self.t, "step_count": self.step_count, "removed": self.cells.removed, "n_clamped": self.n_clamped,
-                 "penetration_count": self.penetration_count}
+        """The device arrays that carry the state from one step to the next.
+
+        The pressure is among them: the equation of state rewrites it for fluid (and DBC wall)
+        particles only, and the sort by cell does not carry it, so an inlet buffer particle reads
+        whatever its slot last held; without it a resumed run with an inlet parts from the
+        uninterrupted one in the last bits within a few steps and then visibly (issue 25).
+        """
+        state = {"pos": self.pos, "vel": self.vel, "rho": self.rho, "press": self.press, "mass": self.mass, "kind": self.kind, "pid": self.pid,
+                 "t": self.t, "dt": self.dt, "dt_stable": self.dt_stable, "step_count": self.step_count, "removed": self.cells.removed,
+                 "n_clamped": self.n_clamped, "penetration_count": self.penetration_count}
         if self.scheme.walls == "adami":
             state["volume"] = self.volume
         if self.scheme.density_exclude:
@@ -476,36 +499,70 @@ class Solver:
                 state["xsph"] = self.xsph
         return state
 
-    def save_checkpoint(self, path) -> None:
+    def save_checkpoint(self, path, extra: dict | None = None) -> None:
         """Write the solver's state to ``path`` (.npz, written to a temporary file first and then
         renamed, so an interruption never leaves a broken checkpoint). Restore it into a solver
-        built from the same scene and physics with :meth:`load_checkpoint`."""
+        built from the same scene and physics with :meth:`load_checkpoint`.
+
+        Parameters
+        ----------
+        path : path-like
+            The checkpoint file.
+        extra : dict of str to array-like, optional
+            The caller's own state at this instant (its time series, what its sampling carries),
+            written into the same file so that it can never disagree with the solver's;
+            :meth:`load_checkpoint` returns it.
+        """
         data = {name: a.numpy() for name, a in self._state_arrays().items()}
         data["scheme"] = np.array(repr(self.scheme))
         for name, series in (("series_t", self._series_t), ("series_dt", self._series_dt), ("series_force", self._series_f), ("series_torque", self._series_m)):
             if series:
                 data[name] = np.concatenate(series)
+        data.update({f"{_EXTRA}{name}": np.asarray(value) for name, value in (extra or {}).items()})
         path = os.fspath(path)
         tmp = path + ".tmp.npz"
         np.savez_compressed(tmp, **data)
         os.replace(tmp, path)
 
-    def load_checkpoint(self, path) -> None:
-        """Restore the state written by :meth:`save_checkpoint` (same scene and physics)."""
-        with np.load(os.fspath(path)) as data:
-            if str(data["scheme"]) != repr(self.scheme):
-                raise SceneError(f"checkpoint {path} was written with other settings than this run's")
-            for name, array in self._state_arrays().items():
-                if data[name].shape[0] != array.shape[0]:
-                    raise SceneError(f"checkpoint {path} holds {data[name].shape[0]} slots of {name!r}, this run {array.shape[0]}")
-                array.assign(data[name])
-            self._series_t = [data["series_t"]] if "series_t" in data else []
-            self._series_dt = [data["series_dt"]] if "series_dt" in data else []
-            self._series_f = [data["series_force"]] if "series_force" in data else []
-            self._series_m = [data["series_torque"]] if "series_torque" in data else []
+    def load_checkpoint(self, path) -> dict:
+        """Restore the state written by :meth:`save_checkpoint` (same scene and physics).
+
+        Returns
+        -------
+        dict
+            The ``extra`` arrays saved with it.
+
+        Raises
+        ------
+        SceneError
+            For a file that cannot be read (damaged, truncated), that lacks part of the state, or
+            that was written with other settings or another particle count; the solver is
+            unchanged then.
+        """
+        path = os.fspath(path)
+        state = self._state_arrays()
+        try:
+            with np.load(path) as data:
+                stored = {name: data[name] for name in data.files}
+        except Exception as exc:  # zipfile, zlib, pickle and OS errors alike: the file is unusable
+            raise SceneError(f"checkpoint {path} cannot be read ({type(exc).__name__}: {exc})") from None
+        if "scheme" not in stored or str(stored["scheme"]) != repr(self.scheme):
+            raise SceneError(f"checkpoint {path} was written with other settings than this run's")
+        for name, array in state.items():
+            if name not in stored:
+                raise SceneError(f"checkpoint {path} lacks the solver's {name!r} (written by another version)")
+            if stored[name].shape[:1] != array.shape[:1]:
+                raise SceneError(f"checkpoint {path} holds {stored[name].shape[0]} slots of {name!r}, this run {array.shape[0]}")
+        for name, array in state.items():
+            array.assign(stored[name])
+        self._series_t = [stored["series_t"]] if "series_t" in stored else []
+        self._series_dt = [stored["series_dt"]] if "series_dt" in stored else []
+        self._series_f = [stored["series_force"]] if "series_force" in stored else []
+        self._series_m = [stored["series_torque"]] if "series_torque" in stored else []
         self._move_bodies(0.0)
         self._move_inlets(0.0, 0.0)
         self._primed = True
+        return {name[len(_EXTRA):]: value for name, value in stored.items() if name.startswith(_EXTRA)}
 
     def device_bytes(self) -> int:
         """Bytes of device memory held by this solver's arrays."""

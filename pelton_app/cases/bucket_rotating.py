@@ -284,7 +284,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, preset="double-cu
                   pitch_ratio=pitch_ratio, n_buckets=z, sector=sector if dim == 3 else 1, profile=profile, alpha=alpha,
                   c0_factor=c0_factor, symmetry_plane=symmetry_plane, R=R, omega=omega, u=u)
 
-    previous = {}
+    previous = {}  # the previous instant's fluid, for the momentum balance over the interval (Prepared.memory)
 
     def sample(solver):
         f = solver.fields()
@@ -300,7 +300,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, preset="double-cu
 
     settings = {k: v for k, v in inputs.items() if k not in ("R", "omega", "u", "name")}
     settings["t_end"] = layout.t_end
-    return Prepared(name, scene, scheme, layout.t_end, OUTPUT_DT, sample, summarise, settings)
+    return Prepared(name, scene, scheme, layout.t_end, OUTPUT_DT, sample, summarise, settings, memory=previous)
 
 
 def run(dp=None, device="cpu", walls="adami", dim=None, **options):

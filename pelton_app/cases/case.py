@@ -67,27 +67,43 @@ class Series:
         """The first ``n`` write instants (e.g. those up to a checkpoint's time)."""
         return Series({k: v[:n] for k, v in self.scalars.items()}, {k: v[:n] for k, v in self.arrays.items()})
 
-    def save(self, path) -> None:
-        """Write to ``path`` (.npz) through a temporary file and a rename."""
+    def to_arrays(self) -> dict:
+        """The series as named NumPy arrays (``s:NAME`` scalar columns, ``a:NAME`` stacked array
+        entries), e.g. for a checkpoint; :meth:`from_arrays` reads them back."""
         data = {f"s:{k}": np.asarray(v, float) for k, v in self.scalars.items()}
         data.update({f"a:{k}": np.stack(v) for k, v in self.arrays.items() if v})
+        return data
+
+    @classmethod
+    def from_arrays(cls, data) -> "Series":
+        """The series of :meth:`to_arrays`' output (other keys are ignored)."""
+        series = cls()
+        for key, value in data.items():
+            kind, _, name = key.partition(":")
+            if kind == "s":
+                series.scalars[name] = [float(v) for v in value]
+            elif kind == "a":
+                series.arrays[name] = list(value)
+        return series
+
+    def save(self, path) -> None:
+        """Write to ``path`` (.npz) through a temporary file and a rename."""
         path = os.fspath(path)
         tmp = path + ".tmp.npz"
-        np.savez_compressed(tmp, **data)
+        np.savez_compressed(tmp, **self.to_arrays())
         os.replace(tmp, path)
 
     @classmethod
     def load(cls, path) -> "Series":
         """Read what :meth:`save` wrote."""
-        series = cls()
         with np.load(os.fspath(path)) as data:
-            for key in data.files:
-                kind, name = key.split(":", 1)
-                if kind == "s":
-                    series.scalars[name] = [float(v) for v in data[key]]
-                else:
-                    series.arrays[name] = list(data[key])
-        return series
+            return cls.from_arrays({key: data[key] for key in data.files})
+
+
+class Interrupted(Exception):
+    """:func:`drive` stopped between two steps after ``solver.request_stop()`` (a Ctrl-C): the
+    solver holds the state of a whole step and the series every write instant before it, so a
+    checkpoint written now resumes exactly."""
 
 
 @dataclass
@@ -112,6 +128,11 @@ class Prepared:
         ``summarise(solver, series) -> VerifyResult``.
     settings : dict
         The resolved inputs of the run (dp, dim, walls and the case's options), JSON-serialisable.
+    memory : dict of str to numpy.ndarray
+        What ``sample`` carries from one write instant to the next (e.g. the fields of the
+        previous instant, for a balance over the interval), kept in this dict so that a
+        checkpoint saves it and a resumed run restores it in place before it samples again;
+        empty for a case whose ``sample`` reads the solver alone.
     """
 
     case: str
@@ -122,6 +143,7 @@ class Prepared:
     sample: Callable
     summarise: Callable
     settings: dict = field(default_factory=dict)
+    memory: dict = field(default_factory=dict)
 
 
 def write_instants(t_end: float, output_every: float) -> list:
@@ -154,11 +176,17 @@ def drive(prepared: Prepared, device: str, on_output: Callable | None = None, so
         A solver of this scene and physics to continue (a restored checkpoint); a new one if None.
     series : Series, optional
         The samples taken before the checkpoint of ``solver``: one per write instant reached,
-        so the run continues at the next instant of :func:`write_instants`.
+        so the run continues at the next instant of :func:`write_instants` (with
+        ``prepared.memory`` restored with them).
 
     Returns
     -------
     VerifyResult
+
+    Raises
+    ------
+    Interrupted
+        After ``solver.request_stop()``, between two steps.
     """
     from sph import Solver
 
@@ -166,6 +194,8 @@ def drive(prepared: Prepared, device: str, on_output: Callable | None = None, so
     series = Series() if series is None else series
     for target in write_instants(prepared.t_end, prepared.output_every)[len(series):]:
         solver.run(target)
+        if solver.stop_requested:
+            raise Interrupted(f"stopped at t = {solver.time:.6g} s, before the write instant {target:.6g} s")
         series.append(prepared.sample(solver))
         if on_output is not None:
             on_output(solver, series)

@@ -44,15 +44,24 @@ def simulate(
 
         wp.config.log_level = wp.LOG_WARNING  # keep Warp's start-up and compile messages off stdout
         prepared = casefile.prepare(case_file, device)
-        runs.check_directory(directory, resume, force)
+        lock = runs.check_directory(directory, resume, force)
     except (casefile.CaseError, runs.RunError) as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2)
     try:
         outcome = runs.simulate(case_file, directory, prepared, resume=resume, pdf=pdf, report=not no_report)
+    except runs.RunError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2)
+    except OSError as exc:  # a file of the run could not be written: what was written stays
+        where = f" {exc.filename}" if exc.filename else ""
+        typer.echo(f"error: cannot write{where}: {exc.strerror or exc}: free the disk or make the run directory writable, then --resume", err=True)
+        raise typer.Exit(1)
     except KeyboardInterrupt:  # before the first write instant, while the solver was being set up
         typer.echo(f"interrupted before the run started: {directory} holds no checkpoint yet", err=True)
         raise typer.Exit(130)
+    finally:
+        lock.release()
     for warning in outcome.warnings:
         typer.echo(f"warning: {warning}", err=True)
     summary = outcome.summary

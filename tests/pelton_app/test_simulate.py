@@ -48,14 +48,16 @@ def final_state(directory):
 
     from reports.vtk import read_pvd
 
-    with np.load(directory / "checkpoint" / "solver.npz") as data:
-        solver = {k: data[k] for k in data.files}
+    with np.load(directory / "checkpoint" / "solver.npz") as data:  # the wall times differ from run to run
+        solver = {k: data[k] for k in data.files if "wall_s" not in k}
     summary = json.loads((directory / "summary.json").read_text())
     result = dict(summary["result"])
     result.pop("wall_s")
-    snapshots = read_pvd(directory / "snapshots" / "particles.pvd")
-    last = pv.read(snapshots[-1][1])
-    arrays = {name: np.asarray(last.point_data[name]) for name in last.point_data}
+    snapshots, arrays = [], {}
+    if (directory / "snapshots").is_dir():
+        snapshots = read_pvd(directory / "snapshots" / "particles.pvd")
+        last = pv.read(snapshots[-1][1])
+        arrays = {name: np.asarray(last.point_data[name]) for name in last.point_data}
     rows = (directory / "timeseries.csv").read_text().splitlines()
     header = rows[0].split(",")
     keep = [i for i, name in enumerate(header) if name != "wall_s"]
@@ -68,7 +70,7 @@ def assert_same(a, b):
     solver_b, result_b, times_b, arrays_b, table_b, _ = b
     assert set(solver_a) == set(solver_b)
     for name in solver_a:
-        assert np.array_equal(solver_a[name], solver_b[name]), name
+        assert np.array_equal(solver_a[name], solver_b[name], equal_nan=solver_a[name].dtype.kind in "fc"), name
     assert result_a == result_b and times_a == times_b and table_a == table_b
     for name in arrays_a:
         assert np.array_equal(arrays_a[name], arrays_b[name]), name
@@ -118,7 +120,8 @@ def test_default_case_at_a_tiny_size_writes_the_run_directory(tmp_path):
     last = pv.read(snapshots[-1][1])
     assert last.points.dtype == np.float32 and last.n_points == summary["result"]["particles"]
     assert {"pressure", "velocity", "kind"} <= set(last.point_data)
-    assert (out / "checkpoint" / "solver.npz").is_file() and (out / "checkpoint" / "series.npz").is_file()
+    with np.load(out / "checkpoint" / "solver.npz") as data:  # one file: the solver, the series, the run's wall time
+        assert {"pos", "press", "t", "extra:series:s:t_s", "extra:run:wall_s"} <= set(data.files)
     try:
         import reports.html  # noqa: F401
     except ImportError:
@@ -151,7 +154,7 @@ def test_existing_run_is_not_overwritten(reference, tmp_path):
         (["--resume"], "--resume needs --out DIR"),
         (["--resume", "--out", "nowhere"], "nowhere holds no run to resume (no case.toml)"),
         (["hydrostatic", "--resume", "--out", "{ref}"], "drop the CASE argument and --set"),
-        (["--resume", "--out", "{ref}"], "holds a finished run: nothing to resume"),
+        (["--resume", "--out", "{ref}"], "holds a finished run without its report: write it with pelton report"),
         (["no-such-case"], "no case file 'no-such-case' and no shipped case of that name"),
         (["hydrostatic", "--set", "resolution.dp=0.03"], "resolution.dp: dp = 0.03 m does not divide the water depth"),
     ],
@@ -191,12 +194,12 @@ def test_ctrl_c_stops_cleanly_and_resume_repeats_the_run(reference, tmp_path):
     process.send_signal(signal.SIGINT)
     stdout, stderr = process.communicate(timeout=120)
     assert process.returncode == 130, stderr
-    assert "stopping at the next write instant" in stderr and "continue with pelton simulate --resume" in stderr
+    assert "stopping after this time step" in stderr and "continue with pelton simulate --resume" in stderr
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "interrupted" and summary["result"] == {}
     rows = (out / "timeseries.csv").read_text().splitlines()
-    with np.load(out / "checkpoint" / "solver.npz") as data:
-        assert float(rows[-1].split(",")[0]) == float(data["t"][0]) < 0.5  # the checkpoint is at the last row written
+    with np.load(out / "checkpoint" / "solver.npz") as data:  # the checkpoint is at the step where it stopped
+        assert float(rows[-1].split(",")[0]) <= float(data["t"][0]) < 0.5 and len(data["extra:series:s:t_s"]) == len(rows) - 1
     result = invoke("--resume", "--out", str(out), "--no-report")
     assert result.exit_code == 0, result.output
     resumed = final_state(out)
@@ -234,3 +237,102 @@ def test_sigkill_at_a_random_moment_then_resume_is_bitwise_the_same(reference, t
     stdout, stderr = resumed.communicate(timeout=120)
     assert resumed.returncode == 0, stderr
     assert_same(final_state(out), reference[1])
+
+
+MOVING = ["bucket-rotating", "--set", f"resolution.dp={0.037 / 6!r}", "--set", "run.t_end=0.02", "--set", "run.checkpoint_every=3",
+          "--set", "outputs.snapshots=false"]
+"""The 2D bucket section moving under the jet (an inlet, a moving tracked body, the case's
+momentum balance over each write interval carried in ``Prepared.memory``) at d_j/dp = 6 for
+0.02 s: 40 write instants, about 2000 steps, some 10 s of stepping on the CPU."""
+
+
+def test_random_sigint_and_sigkill_with_an_inlet_and_a_moving_body_resume_bit_for_bit(tmp_path):
+    """Two SIGKILLs and two SIGINTs at seeded random moments, each followed by --resume: the
+    result and every row of the time series (less the wall time) equal the uninterrupted run's."""
+    straight = tmp_path / "straight"
+    process = spawn(*MOVING, "--out", str(straight), "--no-report", cwd=tmp_path)
+    started = time.monotonic()
+    _, stderr = process.communicate(timeout=300)
+    assert process.returncode == 0, stderr
+    length = time.monotonic() - started
+    reference = final_state(straight)
+    assert len(reference[4]) == 41 and any(float(row[1]) != 0.0 for row in reference[4][1:])  # the jet loads the bucket
+    rng = random.Random(25)
+    out = tmp_path / "interrupted"
+    args = [*MOVING, "--out", str(out), "--no-report"]
+    outcomes, finished = [], False
+    for sig in rng.sample([signal.SIGKILL, signal.SIGKILL, signal.SIGINT, signal.SIGINT], 4):
+        process = spawn(*args, cwd=tmp_path)
+        time.sleep(rng.uniform(0.1, 0.45) * length)  # each session starts up again, then steps from its checkpoint
+        if process.poll() is not None:  # finished before the signal: nothing left to interrupt
+            assert process.returncode == 0, process.communicate()
+            finished = True
+            break
+        process.send_signal(sig)
+        sent = time.monotonic()
+        _, stderr = process.communicate(timeout=60)
+        if sig == signal.SIGINT and process.returncode == 130 and "stopping after this time step" in stderr:
+            assert time.monotonic() - sent < 10.0, "Ctrl-C did not stop the run promptly"
+        outcomes.append((sig.name, process.returncode))
+        args = ["--resume", "--out", str(out), "--no-report"]
+    if not finished:
+        process = spawn(*args, cwd=tmp_path)
+        _, stderr = process.communicate(timeout=300)
+        assert process.returncode == 0, (outcomes, stderr)
+    assert ("SIGKILL", -9) in outcomes and ("SIGINT", 130) in outcomes, outcomes
+    assert_same(final_state(out), reference)
+
+
+def test_a_run_in_progress_is_locked_against_force_and_resume(tmp_path):
+    out = tmp_path / "busy"
+    process = spawn(*TINY, "--out", str(out), "--no-report", cwd=tmp_path)
+    try:
+        wait_for_checkpoint(process, out)
+        for args in ([*TINY, "--force"], ["--resume"]):
+            before = (out / "case.toml").read_bytes()
+            result = invoke(*args, "--out", str(out), "--no-report")
+            assert result.exit_code == 2, result.output
+            lines = result.stderr.strip().splitlines()
+            assert len(lines) == 1 and f"{out} is in use by another run (process {process.pid})" in lines[0]
+            assert (out / "case.toml").read_bytes() == before
+    finally:
+        process.kill()
+        process.communicate()
+    # the lock went with the process: the run resumes
+    assert invoke("--resume", "--out", str(out), "--no-report").exit_code == 0
+
+
+@pytest.mark.parametrize("where, message", [("file", "is a file, not a directory"), ("file/run", "cannot write the run directory")])
+def test_an_unwritable_out_is_one_line(tmp_path, where, message):
+    (tmp_path / "file").write_text("keep")
+    result = invoke(*TINY, "--out", str(tmp_path / where), "--no-report")
+    assert result.exit_code == 2 and result.stdout == ""
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0]
+    assert (tmp_path / "file").read_text() == "keep"
+
+
+@pytest.mark.parametrize("damage, message", [
+    ("edit", "was written with other settings than this run's: restore the run's own case.toml"),
+    ("truncate", "cannot be read (BadZipFile"),
+    ("garbage", "cannot be read"),
+])
+def test_resume_of_a_changed_case_or_a_damaged_checkpoint_is_one_line(reference, tmp_path, damage, message):
+    out = tmp_path / "run"
+    shutil.copytree(reference[0], out)
+    (out / "summary.json").unlink()  # as if it had been killed after its last checkpoint
+    checkpoint = out / "checkpoint" / "solver.npz"
+    if damage == "edit":
+        case = (out / "case.toml").read_text()
+        assert "cfl" not in case.split("[effective_physics]")[0]
+        (out / "case.toml").write_text(case.replace("[physics]\n", "[physics]\ncfl = 0.1\n", 1))
+    elif damage == "truncate":
+        checkpoint.write_bytes(checkpoint.read_bytes()[:1000])
+    else:
+        checkpoint.write_bytes(b"not a checkpoint")
+    before = checkpoint.read_bytes()
+    result = invoke("--resume", "--out", str(out), "--no-report")
+    assert result.exit_code == 2, result.output
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: cannot resume: checkpoint") and message in lines[0], lines
+    assert checkpoint.read_bytes() == before
