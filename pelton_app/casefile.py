@@ -138,7 +138,7 @@ class GeometryTable(_Table):
     units: Literal["m", "mm"] | None = Field(None, description="Length unit of the coordinates in the mesh file.")
     mirror: bool | None = Field(None, description="Mirror the bucket about its splitter plane (a double cup).")
     n_buckets: int | None = Field(None, ge=1, le=100, description="Buckets on the runner [-].")
-    pitch_ratio: float | None = Field(None, gt=0, description="Pitch diameter over jet diameter D / d_j [-].")
+    pitch_ratio: float | None = Field(None, ge=4.0, le=100.0, description="Pitch diameter over jet diameter D / d_j [-] (Pelton runners: about 8-40).")
     sector: int | None = Field(None, ge=1, le=7, description="Buckets simulated one after the other at the runner's spacing (3D) [-].")
     turning: float | None = Field(None, gt=0, lt=180, description="Turning angle of the vane [deg].")
 
@@ -168,8 +168,8 @@ class GeometryTable(_Table):
 class JetTable(_Table):
     """``[jet]``: the water jet."""
 
-    speed: PositiveFloat | None = Field(None, le=500.0, description="Jet speed U0 [m/s].")
-    diameter: PositiveFloat | None = Field(None, description="Jet diameter (slot width in 2D) [m].")
+    speed: float | None = Field(None, ge=0.1, le=500.0, description="Jet speed U0 [m/s] (a Pelton jet: sqrt(2 g H), 10-200 m/s).")
+    diameter: float | None = Field(None, ge=1e-3, le=2.0, description="Jet diameter (slot width in 2D) [m] (Pelton jets: up to about 0.6 m).")
     profile: Literal["measured", "uniform"] | None = Field(None, description="Velocity profile: the thesis's measured pitot profile or uniform.")
 
 
@@ -177,7 +177,7 @@ class MotionTable(_Table):
     """``[motion]``: how the bucket or runner moves (one of phi and rpm)."""
 
     phi: float | None = Field(None, ge=0.0, le=2.0, description="Speed ratio phi = u/U0 of the bucket's pitch speed to the jet speed [-] (0: at rest, 0.5: best, 1: runaway).")
-    rpm: float | None = Field(None, ge=0.0, description="Runner speed [1/min].")
+    rpm: float | None = Field(None, ge=0.0, le=1e5, description="Runner speed [1/min].")
 
     @model_validator(mode="after")
     def _one_of(self):
@@ -193,7 +193,7 @@ class PhysicsTable(_Table):
 
     walls: Literal["adami", "dbc"] | None = Field(None, description="Wall condition: Adami, Hu & Adams (2012) or dynamic boundary particles (the thesis).")
     alpha: float | None = Field(None, ge=0.0, le=10.0, description="Monaghan artificial viscosity coefficient [-].")
-    c0_factor: PositiveFloat | None = Field(None, le=1000.0, description="Speed of sound over the expected maximum flow speed [-].")
+    c0_factor: float | None = Field(None, ge=1.0, le=1000.0, description="Speed of sound over the expected maximum flow speed [-] (below 1 the flow is supersonic: no weakly compressible fluid).")
 
     def overrides(self) -> dict:
         """The free-form Physics overrides (the keys beyond walls, alpha and c0_factor)."""
@@ -203,7 +203,7 @@ class PhysicsTable(_Table):
 class ResolutionTable(_Table):
     """``[resolution]``: how fine."""
 
-    dp: PositiveFloat | None = Field(None, description="Particle spacing [m].")
+    dp: float | None = Field(None, ge=1e-9, le=10.0, description="Particle spacing [m] (at least 1 nm, a few water molecules; memory bounds it far above).")
     dim: Literal[2, 3] | None = Field(None, description="Space dimension, where the case has both.")
     symmetry_plane: bool | None = Field(None, description="Simulate half the domain with the case's symmetry plane as a mirror (3D bucket-static: the jet plane).")
 
@@ -211,11 +211,11 @@ class ResolutionTable(_Table):
 class RunTable(_Table):
     """``[run]``: how long, where, how often to write."""
 
-    t_end: PositiveFloat | None = Field(None, description="Simulated time, in the case's own time unit (s, or L/U0 for jet-plate: see its prepare()).")
+    t_end: PositiveFloat | None = Field(None, le=1e9, description="Simulated time, in the case's own time unit (s, or L/U0 for jet-plate: see its prepare()).")
     device: str | None = Field(None, description="Warp device: cpu, cuda or cuda:N.")
     output_every: PositiveFloat | None = Field(None, description="Interval between write instants, in the unit of t_end.")
-    snapshot_every: int = Field(1, ge=1, description="Write instants between particle snapshots (VTK) [-].")
-    checkpoint_every: int = Field(10, ge=1, description="Write instants between checkpoints [-]; the last instant always gets one.")
+    snapshot_every: int = Field(1, ge=1, le=10**9, description="Write instants between particle snapshots (VTK) [-].")
+    checkpoint_every: int = Field(10, ge=1, le=10**9, description="Write instants between checkpoints [-]; the last instant always gets one.")
 
 
     @field_validator("device")
@@ -338,6 +338,14 @@ def _message(error: dict) -> str:
     if kind == "missing":
         return f"missing key {key}" if len(loc) > 1 else f"missing table [{key}]"
     message = error["msg"].removeprefix("Value error, ")
+    bound = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<", "less_than_equal": "<="}.get(kind)
+    if bound is not None and len(loc) == 2:
+        limit = next(iter(error.get("ctx", {}).values()), None)
+        model = _model_at(error["loc"][:-1])
+        field = model.model_fields.get(loc[-1]) if model is not None else None
+        unit = re.search(r"\[([^\]]+)\]", (field.description or "") if field is not None else "")
+        if isinstance(limit, (int, float)) and field is not None:
+            message = f"must be {bound} {limit:g}{' ' + unit.group(1) if unit and unit.group(1) != '-' else ''}"
     given = error.get("input")
     shown = "" if isinstance(given, dict) or kind.startswith("value_error") else f" (got {given!r})"
     return f"{key or 'case'}: {message}{shown}" if key else message
@@ -623,6 +631,55 @@ def _refuse_size(slots: float, limit: int, device: str, what: str) -> None:
         )
 
 
+def _power(ratio: float, dim: int) -> float:
+    """``ratio ** dim``, infinity where it overflows (a dp of 1e-300 m)."""
+    try:
+        return float(ratio) ** dim
+    except OverflowError:
+        return math.inf
+
+
+def _refuse_cost(estimate, limit_s: float | None) -> None:
+    """CaseError naming the estimate when its wall time passes ``limit_s`` [s] (None: no limit)."""
+    from pelton_app.cost import duration
+
+    if limit_s is not None and estimate.wall_s > limit_s:
+        raise CaseError(f"resolution.dp: the run needs about {duration(estimate.wall_s)} ({estimate.slots:.3g} particle slots, at least "
+                        f"{estimate.steps:.3g} time steps on {estimate.device}), more than the limit of {duration(limit_s)}: "
+                        "pass --yes to run it anyway, or use a larger dp or a shorter run.t_end")
+
+
+def estimate(prepared, device: str):
+    """The :class:`pelton_app.cost.Estimate` of a prepared run on ``device``: its exact slot count,
+    its particles and its step floor from its scheme (:func:`pelton_app.cost.steps_floor`)."""
+    from sph.scheme import Scheme
+
+    from pelton_app import cost
+
+    scene = prepared.scene
+    scheme = Scheme.from_physics(prepared.physics, scene.dim, scene.dp, False, False, scene.mirror)
+    steps = cost.steps_floor(prepared.t_end, prepared.output_every, scheme.h, scheme.c0, scheme.cfl)
+    return cost.Estimate(slots=particle_slots(prepared), fluid=int(scene.n_fluid), boundary=int(scene.n_boundary), steps=steps,
+                         device=device, workers=cost.workers(device))
+
+
+def _refuse_run_length(prepared, estimate) -> None:
+    """CaseError for a run past the computational bounds: more write instants than
+    :data:`pelton_app.cost.MAX_WRITE_INSTANTS` or more steps than :data:`pelton_app.cost.MAX_STEPS`."""
+    from pelton_app import cost
+
+    try:
+        instants = prepared.t_end / prepared.output_every
+    except (OverflowError, ZeroDivisionError):
+        instants = math.inf
+    if not instants <= cost.MAX_WRITE_INSTANTS:
+        raise CaseError(f"run.output_every: the run would write {instants:.3g} instants (run.t_end / run.output_every), "
+                        f"more than {cost.MAX_WRITE_INSTANTS:.0e}: use a larger output_every or a shorter t_end")
+    if estimate.steps > cost.MAX_STEPS:
+        raise CaseError(f"run.t_end: the run needs at least {estimate.steps:.3g} time steps, more than {cost.MAX_STEPS:.0e} "
+                        "(the acoustic step CFL h / c0 at this dp and physics.c0_factor): use a shorter t_end or a larger dp")
+
+
 def particle_slots(prepared) -> int:
     """Particle slots the solver of ``prepared`` will allocate (:meth:`sph.Solver.slots_for`:
     the scene's fluid and boundary particles, each inlet's buffer and the slots it fills while
@@ -632,13 +689,14 @@ def particle_slots(prepared) -> int:
     return Solver.slots_for(prepared.scene, prepared.physics)
 
 
-def prepare(case: Case, device: str | None = None):
+def prepare(case: Case, device: str | None = None, max_wall_s: float | None = None):
     """Build the run of a validated case: its ``prepare`` with the case's keywords.
 
     The size is checked before anything large is allocated: a floor from the case's lengths
-    (``EXTENTS``, (L/dp)^dim particles) and, for a dp much finer than the default, the default
-    run's scene scaled to dp, before the scene is built; then the exact slot count of the scene
-    (:func:`particle_slots`) before the solver is.
+    (``EXTENTS`` and the jet diameter, (L/dp)^dim particles) and, for a dp much finer than the
+    default, the default run's scene scaled to dp (its slots and its steps), before the scene is
+    built; then the exact slot count of the scene (:func:`particle_slots`), the number of write
+    instants and the step floor (:func:`estimate`) before the solver is.
 
     Parameters
     ----------
@@ -646,17 +704,23 @@ def prepare(case: Case, device: str | None = None):
         A validated case.
     device : str, optional
         Warp device, replacing ``run.device``.
+    max_wall_s : float, optional
+        Refuse a run whose estimated wall time (:class:`pelton_app.cost.Estimate`) passes this
+        [s]; None sets no limit.
 
     Returns
     -------
     pelton_app.cases.case.Prepared
+        With its :class:`pelton_app.cost.Estimate` in ``estimate``.
 
     Raises
     ------
     CaseError
         One line naming the key: what the case's ``prepare`` refuses (dp that does not divide
-        the geometry, t_end before a window, ...), or a run larger than the memory available.
+        the geometry, t_end before a window, ...), a run larger than the memory available, past
+        the computational bounds or past ``max_wall_s``.
     """
+    from pelton_app import cost
 
     module = case.module
     kwargs = case.keywords()
@@ -668,17 +732,28 @@ def prepare(case: Case, device: str | None = None):
         dim = kwargs.get("dim") or module.DIMS[0]
         dp, dp0 = kwargs.get("dp"), module.DEFAULT_DP.get(dim)
         if isinstance(dp, float) and dim in module.DIMS:
-            if module.EXTENTS:
-                extent = max(length for length, _ in module.EXTENTS)
-                _refuse_size((extent / dp) ** dim, limit, alias, f"dp = {dp:g} m gives at least")
+            lengths = [length for length, _ in module.EXTENTS] + ([kwargs["jet_diameter"]] if "jet_diameter" in kwargs else [])
+            if lengths:
+                _refuse_size(_power(max(lengths) / dp, dim), limit, alias, f"dp = {dp:g} m gives at least")
             if dp0 is not None and dp < dp0 / SCALED_ESTIMATE_BELOW:
-                _refuse_size(_scaled_slots(module.prepare(**{**kwargs, "dp": None}), dp0 / dp), limit, alias, f"dp = {dp:g} m gives")
+                default = module.prepare(**{**kwargs, "dp": None})
+                ratio = dp0 / dp
+                _refuse_size(_scaled_slots(default, ratio), limit, alias, f"dp = {dp:g} m gives")
+                base = estimate(default, alias)
+                scaled = cost.Estimate(slots=int(min(_scaled_slots(default, ratio), 2**62)), fluid=int(min(base.fluid * _power(ratio, dim), 2**62)),
+                                       boundary=int(min(base.boundary * _power(ratio, dim - 1), 2**62)),
+                                       steps=int(min(base.steps * ratio, cost.MAX_STEPS + 1)), device=alias, workers=base.workers)
+                _refuse_run_length(default, scaled)
+                _refuse_cost(scaled, max_wall_s)
         prepared = module.prepare(**kwargs)
     except CaseError:
         raise
     except ValueError as exc:
         raise CaseError(_name_key(str(exc), kwargs)) from None
     _refuse_size(particle_slots(prepared), limit, alias, f"dp = {prepared.settings.get('dp', dp):g} m gives")
+    prepared.estimate = estimate(prepared, alias)
+    _refuse_run_length(prepared, prepared.estimate)
+    _refuse_cost(prepared.estimate, max_wall_s)
     prepared.settings.setdefault("device", alias)
     return prepared
 
@@ -688,4 +763,4 @@ def _scaled_slots(default, ratio: float) -> float:
     slots scale as ratio^dim, wall layers (a fixed number of layers) as ratio^(dim - 1)."""
     boundary = default.scene.n_boundary
     dim = default.scene.dim
-    return (particle_slots(default) - boundary) * ratio**dim + boundary * ratio ** (dim - 1)
+    return (particle_slots(default) - boundary) * _power(ratio, dim) + boundary * _power(ratio, dim - 1)

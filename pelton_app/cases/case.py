@@ -133,6 +133,8 @@ class Prepared:
         previous instant, for a balance over the interval), kept in this dict so that a
         checkpoint saves it and a resumed run restores it in place before it samples again;
         empty for a case whose ``sample`` reads the solver alone.
+    estimate : pelton_app.cost.Estimate or None
+        Its size and cost, set by :func:`pelton_app.casefile.prepare`.
     """
 
     case: str
@@ -144,6 +146,7 @@ class Prepared:
     summarise: Callable
     settings: dict = field(default_factory=dict)
     memory: dict = field(default_factory=dict)
+    estimate: Any = None
 
 
 def write_instants(t_end: float, output_every: float) -> list:

@@ -18,6 +18,7 @@ SetOption = Annotated[list[str] | None, typer.Option("--set", metavar="KEY=VALUE
 PdfOption = Annotated[bool, typer.Option("--pdf", help="Also write report.pdf.")]
 NoReportOption = Annotated[bool, typer.Option("--no-report", help="Skip report.html (pelton report DIR writes it later).")]
 ForceOption = Annotated[bool, typer.Option("--force", help="Start over in a run directory that holds a run (its run files are replaced).")]
+YesOption = Annotated[bool, typer.Option("--yes", help="Run even when the estimated wall time passes the limit (pelton_app.cost.WALL_LIMIT_S, 1 h).")]
 
 
 def simulate(
@@ -29,13 +30,16 @@ def simulate(
     pdf: PdfOption = False,
     force: ForceOption = False,
     no_report: NoReportOption = False,
+    yes: YesOption = False,
 ):
     """Simulate a case and write its run directory: summary.json, timeseries.csv, VTK snapshots
     (snapshots/particles.pvd for ParaView), checkpoints and report.html.
 
-    Ctrl-C stops at the next write instant with a checkpoint; --resume continues it.
+    Before it starts it prints the particle slots, the time steps and the wall time it will
+    take, and refuses a run estimated past an hour unless --yes. Ctrl-C stops after the time step
+    in progress with a checkpoint (a second Ctrl-C at once); --resume continues it.
     """
-    from pelton_app import casefile
+    from pelton_app import casefile, cost
     from pelton_app import run as runs
 
     try:
@@ -43,11 +47,12 @@ def simulate(
         import warp as wp
 
         wp.config.log_level = wp.LOG_WARNING  # keep Warp's start-up and compile messages off stdout
-        prepared = casefile.prepare(case_file, device)
+        prepared = casefile.prepare(case_file, device, max_wall_s=None if yes else cost.WALL_LIMIT_S)
         lock = runs.check_directory(directory, resume, force)
     except (casefile.CaseError, runs.RunError) as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2)
+    typer.echo(prepared.estimate.line(), err=True)
     try:
         outcome = runs.simulate(case_file, directory, prepared, resume=resume, pdf=pdf, report=not no_report)
     except runs.RunError as exc:

@@ -36,16 +36,16 @@ def error_of(text, overrides=()):
         (HYDRO + "[physics]\nshepard_evry = 50\n", "unknown key physics.shepard_evry — did you mean physics.shepard_every?"),
         (HYDRO + "[physics]\nwals = 'dbc'\n", "unknown key physics.wals — did you mean physics.walls?"),
         (JET + '[jet]\nspeed = "fast"\n', "jet.speed: Input should be a valid number (got 'fast')"),
-        (JET + "[jet]\nspeed = -40.0\n", "jet.speed: Input should be greater than 0"),
+        (JET + "[jet]\nspeed = -40.0\n", "jet.speed: must be >= 0.1 m/s (got -40.0)"),
         (JET + "[jet]\nspeed = nan\n", "jet.speed: Input should be a finite number"),
         (HYDRO + "[resolution]\ndp = inf\n", "resolution.dp: Input should be a finite number"),
-        (HYDRO + "[resolution]\ndp = 0.0\n", "resolution.dp: Input should be greater than 0"),
+        (HYDRO + "[resolution]\ndp = 0.0\n", "resolution.dp: must be >= 1e-09 m"),
         (HYDRO + "[resolution]\ndp = true\n", "resolution.dp: Input should be a valid number"),
         (HYDRO + "[resolution]\ndim = 4\n", "resolution.dim: Input should be 2 or 3"),
         (HYDRO + '[physics]\nwalls = "mdbc"\n', "physics.walls: Input should be 'adami' or 'dbc'"),
-        (HYDRO + "[physics]\nalpha = -0.1\n", "physics.alpha: Input should be greater than or equal to 0"),
+        (HYDRO + "[physics]\nalpha = -0.1\n", "physics.alpha: must be >= 0"),
         (HYDRO + '[run]\ndevice = "gpu"\n', "run.device: unknown device 'gpu'"),
-        (HYDRO + "[run]\nsnapshot_every = 0\n", "run.snapshot_every: Input should be greater than or equal to 1"),
+        (HYDRO + "[run]\nsnapshot_every = 0\n", "run.snapshot_every: must be >= 1"),
         (HYDRO + "[run]\ncheckpoint_every = 1.5\n", "run.checkpoint_every: Input should be a valid integer"),
         (HYDRO + '[outputs]\nkinds = "water"\n', "outputs.kinds: Input should be 'all', 'fluid' or 'boundary'"),
         (HYDRO + "[outputs]\nsnapshots = 1\n", "outputs.snapshots: Input should be a valid boolean"),
@@ -110,7 +110,7 @@ def test_overrides_are_dotted_toml_values():
         with pytest.raises(casefile.CaseError, match="--set") as info:
             casefile.parse_case(HYDRO, overrides=[bad])
         assert expected in str(info.value)
-    assert "resolution.dp: Input should be greater than 0" in error_of(HYDRO, ["resolution.dp=-1"])
+    assert "resolution.dp: must be >= 1e-09 m" in error_of(HYDRO, ["resolution.dp=-1"])
 
 
 def test_shipped_cases_validate_prepare_and_round_trip():

@@ -1,0 +1,122 @@
+"""What a run will cost, known before it starts: particle slots, time steps, wall time, memory.
+
+``pelton simulate`` prints the :class:`Estimate` of a run before it builds the solver and refuses
+one past :data:`WALL_LIMIT_S` unless ``--yes`` is given; the computational bounds
+(:data:`MAX_WRITE_INSTANTS`, :data:`MAX_STEPS`) refuse a run that no machine could finish, for
+every command that prepares a case.
+
+The step count is a floor: the acoustic time step of :mod:`sph.integrator`,
+dt <= CFL h / c0 (the force and viscous conditions only shorten it), gives at least
+t_end c0 / (CFL h) steps, plus one for each write instant (the last step before an instant is
+cut to land on it). The wall time is steps x (slots over the engine's throughput measured by
+``pelton bench`` (docs/performance.md): :data:`CPU_PARTICLE_STEPS_PER_CORE` per CPU core,
+:data:`GPU_PARTICLE_STEPS` on a GPU; plus :data:`STEP_OVERHEAD_S`, the launch cost of a step that
+dominates small runs).
+
+>>> steps_floor(t_end=0.03, output_every=1e-4, h=0.017, c0=400.0, cfl=0.2)
+3830
+>>> Estimate(slots=4252, fluid=2556, boundary=1696, steps=3830, device="cpu", workers=2).wall_s
+47.89...
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+
+CPU_PARTICLE_STEPS_PER_CORE = 2.5e5
+"""Particle-steps per second and CPU core [1/s]: the SPHERIC-2 benchmark's 2.8e5 on one core and
+4.9e5 on two (106 k particles), and a 2D jet on a plate's 3.2e5 on two (docs/performance.md),
+rounded down."""
+GPU_PARTICLE_STEPS = 1.0e8
+"""Particle-steps per second on a GPU [1/s]: 1.03-1.18e8 on an NVIDIA H100 at 0.4-5 M particles
+(docs/performance.md); a smaller GPU is slower, so the wall time of a GPU run is a floor."""
+STEP_OVERHEAD_S = {"cpu": 4e-3, "cuda": 1e-4}
+"""Wall time of a step beyond its particle work [s]: some forty kernel launches and the thread
+pool's hand-offs on the CPU (5.7 ms a step for 794 slots of the 2D rotating bucket on 2 cores, of
+which 1.6 ms is particle work at the rate above); one captured graph on CUDA."""
+WALL_LIMIT_S = 3600.0
+"""Estimated wall time past which ``pelton simulate`` refuses a run unless ``--yes`` [s]."""
+MAX_WRITE_INSTANTS = 1_000_000
+"""Most write instants a run may have (t_end / output_every) [-]: each writes a row and is a
+synchronisation of the device; a million is far past any case's need."""
+MAX_STEPS = 1.0e9
+"""Most time steps a run may need [-]: 1e9 steps take years on any device the engine runs on."""
+
+
+def steps_floor(t_end: float, output_every: float, h: float, c0: float, cfl: float) -> int:
+    """The fewest time steps that reach ``t_end`` [s] with write instants every
+    ``output_every`` [s], smoothing length ``h`` [m], speed of sound ``c0`` [m/s] and Courant
+    number ``cfl`` [-] (module docstring); ``MAX_STEPS`` + 1 where that overflows."""
+    try:
+        steps = t_end * c0 / (cfl * h) + t_end / output_every
+    except (OverflowError, ZeroDivisionError):
+        steps = math.inf
+    return int(min(math.ceil(steps), MAX_STEPS + 1)) if math.isfinite(steps) else int(MAX_STEPS + 1)
+
+
+def workers(device: str) -> int:
+    """CPU cores the engine's neighbour loops share on ``device`` (1 for a GPU) [-]."""
+    return 1 if device.startswith("cuda") else max(1, len(os.sched_getaffinity(0)))
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """The size and cost of a run before it starts.
+
+    Parameters
+    ----------
+    slots : int
+        Particle slots the solver allocates [-] (:meth:`sph.Solver.slots_for`).
+    fluid, boundary : int
+        Of them, the fluid and the wall particles at the start [-] (the rest: inlet buffers and
+        the free slots that the inlets fill).
+    steps : int
+        Time steps, at least (:func:`steps_floor`) [-].
+    device : str
+        Warp device.
+    workers : int
+        CPU cores sharing the work (1 on a GPU) [-].
+    """
+
+    slots: int
+    fluid: int
+    boundary: int
+    steps: int
+    device: str
+    workers: int = 1
+
+    @property
+    def throughput(self) -> float:
+        """Measured particle-steps per second on this device [1/s]."""
+        return GPU_PARTICLE_STEPS if self.device.startswith("cuda") else CPU_PARTICLE_STEPS_PER_CORE * self.workers
+
+    @property
+    def wall_s(self) -> float:
+        """Estimated stepping wall time [s]: steps x (slots / :attr:`throughput` + the step overhead)."""
+        overhead = STEP_OVERHEAD_S["cuda" if self.device.startswith("cuda") else "cpu"]
+        return self.steps * (self.slots / self.throughput + overhead)
+
+    def line(self) -> str:
+        """One line for the terminal: the counts, the steps and the wall time."""
+        where = f"{self.device} ({self.workers} core{'s' if self.workers > 1 else ''})" if not self.device.startswith("cuda") else self.device
+        return (f"estimate: {self.slots:,} particle slots ({self.fluid:,} fluid, {self.boundary:,} wall at the start), "
+                f"at least {self.steps:,} time steps, about {duration(self.wall_s)} on {where} at {self.throughput:.2g} particle-steps/s")
+
+
+def duration(seconds: float) -> str:
+    """A wall time in the unit a person reads it in.
+
+    >>> duration(42.0), duration(5400.0), duration(3e6)
+    ('42 s', '1.5 h', '35 d')
+    """
+    if not math.isfinite(seconds):
+        return "forever"
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.0f} min"
+    if seconds < 172800:
+        return f"{seconds / 3600:.2g} h"
+    return f"{seconds / 86400:.3g} d"
