@@ -64,6 +64,28 @@ DEFAULT_BETA_DEG = 165.0
 DEFAULT_TEMPERATURE_C = 20.0
 """Default water temperature [degC]."""
 
+HEAD_BOUNDS_M = (1.0, 10000.0)
+"""Net heads a design is computed for [m]: outside them the input is refused, not warned. Ten
+kilometres is past any relief on Earth; below a metre the jet carries no useful energy."""
+
+FLOW_BOUNDS_M3_S = (1e-5, 1e5)
+"""Total flows a design is computed for [m^3/s]: 0.01 L/s to a large river's flood."""
+
+PELTON_NQ_PER_JET = (1.66, 8.3)
+r"""Range of the specific speed per jet :math:`n_q = n\sqrt{Q/z}/H^{3/4}` (rpm, m^3/s, m) of
+Pelton turbines [-]: :math:`0.005 \le n_{QE} \le 0.025` per jet with
+:math:`n_{QE} = n\sqrt{Q}/(gH)^{3/4}` (n in 1/s; ESHA, *Guide on how to develop a small
+hydropower plant*, 2004, ch. 6), times :math:`60\,g^{3/4} = 332.6`. A site whose design lands
+outside it is a Francis, crossflow or Turgo site (above) rather than a Pelton one."""
+
+PELTON_HEAD_MAX_M = 2000.0
+"""Head above which a design is warned [m]: the highest built Pelton head is 1883 m (Bieudron,
+Switzerland, 1998)."""
+
+JET_DIAMETER_MAX_M = 0.6
+"""Jet diameter above which a design is warned [m]: built Pelton nozzles stay below about
+0.6 m; a larger jet asks for more units or another turbine type."""
+
 
 class DesignError(ValueError):
     """A design request that cannot be met; the message names the failing input or constraint."""
@@ -338,6 +360,9 @@ def preliminary_design(
     """
     head = _require_positive("head", head, "m")
     flow = _require_positive("flow", flow, "m^3/s")
+    for name, value, (low, high), unit in (("head", head, HEAD_BOUNDS_M, "m"), ("flow", flow, FLOW_BOUNDS_M3_S, "m^3/s")):
+        if not low <= value <= high:
+            raise DesignInputError(f"{name} must lie between {low:g} and {high:g} {unit}, got {value:g}")
     try:
         whole = float(jets).is_integer()
     except (TypeError, ValueError):
@@ -378,6 +403,18 @@ def preliminary_design(
             f"jet ratio D/d_j = {jet_ratio:.1f} is below {JET_RATIO_LIMITS[0]:g}: buckets crowd the jet; "
             "consider a slower generator (more pole pairs)"
         )
+
+    n_q = float(turbine.flow_specific_speed(speed, flow / jets, head))
+    if not PELTON_NQ_PER_JET[0] <= n_q <= PELTON_NQ_PER_JET[1]:
+        side = "above" if n_q > PELTON_NQ_PER_JET[1] else "below"
+        warnings.append(f"no Pelton site: the specific speed per jet n_q = {n_q:.2f} lies {side} the Pelton range "
+                        f"{PELTON_NQ_PER_JET[0]:g}-{PELTON_NQ_PER_JET[1]:g} (ESHA 2004); "
+                        + ("a Francis, Turgo or crossflow turbine suits this head and flow" if side == "above" else "the flow is small for the head"))
+    if d_j > JET_DIAMETER_MAX_M:
+        warnings.append(f"jet diameter {d_j:.2f} m is past built Pelton jets (below about {JET_DIAMETER_MAX_M:g} m): "
+                        "no Pelton site for one unit; split the flow over more units or choose another turbine type")
+    if head > PELTON_HEAD_MAX_M:
+        warnings.append(f"head {head:g} m is above the highest built Pelton head (1883 m, Bieudron)")
 
     power = float(turbine.runner_power(flow, v_j, u, beta_deg, rho))
     return PeltonDesign(

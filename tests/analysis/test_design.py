@@ -1,6 +1,7 @@
 """Preliminary Pelton design: textbook worked examples, hand-checked design, constraints and errors."""
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -116,7 +117,30 @@ def test_bucket_count_follows_tygun():
 def test_low_head_design_is_warned_about_jet_ratio():
     d = design.preliminary_design(50.0, 1.0, jets=1)
     assert d.jet_ratio < design.JET_RATIO_LIMITS[0]
-    assert len(d.warnings) == 1 and "D/d_j" in d.warnings[0]
+    assert len(d.warnings) == 2 and "D/d_j" in d.warnings[0] and "no Pelton site" in d.warnings[1]
+
+
+@pytest.mark.parametrize("head, flow, jets, expected", [
+    (500.0, 1.2, 2, []),  # the example: a Pelton site
+    (1800.0, 0.5, 1, []),
+    (50.0, 10.0, 1, ["D/d_j", "n_q = 10.97 lies above the Pelton range", "jet diameter 0.65 m"]),  # issue 24: 4.45 m at 65 rpm
+    (1000.0, 1e4, 6, ["jet diameter 3.95 m is past built Pelton jets"]),  # issue 25: d_j = 3.95 m, D = 56 m
+    (2500.0, 1.0, 1, ["above the highest built Pelton head"]),
+])
+def test_sites_outside_the_pelton_range_are_warned(head, flow, jets, expected):
+    d = design.preliminary_design(head, flow, jets=jets)
+    assert len(d.warnings) == len(expected) and all(e in w for e, w in zip(expected, d.warnings)), d.warnings
+
+
+@pytest.mark.parametrize("head, flow, message", [
+    (1e308, 1e308, "head must lie between 1 and 10000 m"),
+    (500.0, 1e300, "flow must lie between 1e-05 and 100000 m^3/s"),
+    (0.5, 1.0, "head must lie between"),
+    (500.0, 1e-7, "flow must lie between"),
+])
+def test_heads_and_flows_past_any_site_are_refused(head, flow, message):
+    with pytest.raises(design.DesignInputError, match=re.escape(message)):
+        design.preliminary_design(head, flow)
 
 
 def test_jets_too_small_for_any_synchronous_speed_are_infeasible():
