@@ -52,6 +52,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from pelton_app import cost
 from pelton_app.cases import tank
 
 DEFAULT_CASE = "jet-plate-quick"
@@ -88,12 +89,16 @@ KEYWORDS = {
 PHYSICS_KEYWORD = "physics"
 """The ``prepare`` keyword that takes the free-form ``[physics]`` overrides."""
 
-BYTES_PER_PARTICLE = 170
-"""Device memory per particle slot [B] (measured 166-177 B by ``pelton bench``)."""
+BYTES_PER_PARTICLE = cost.BYTES_PER_SLOT
+"""Device memory per particle slot [B] (:data:`pelton_app.cost.BYTES_PER_SLOT`)."""
 
 SCALED_ESTIMATE_BELOW = 4.0
 """A dp finer than the case's default by more than this factor is first sized from the default
 run's scene, scaled (:func:`prepare`), before its own scene is built [-]."""
+
+MAX_DEPTH = 6
+"""Deepest nesting of tables and arrays a case file may have [-]: its deepest key,
+``geometry.bucket.<dimension>``, sits at level 3, a ``[physics]`` override's array at 4."""
 
 CASES_PACKAGE_DIR = ("data", "cases")
 """Where the shipped case files lie inside ``pelton_app``."""
@@ -379,7 +384,30 @@ def parse_case(text: str, source: str = "case file", overrides=(), base: Path | 
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise CaseError(f"{source} is not valid TOML: {exc}") from None
+    except RecursionError:
+        raise CaseError(f"{source} nests arrays or inline tables too deeply to read: a case file has at most {MAX_DEPTH} levels") from None
+    check_depth(data, source)
     return validate(apply_overrides(data, overrides), base=base)
+
+
+def check_depth(data, source: str = "case file") -> None:
+    """Refuse tables and arrays nested past :data:`MAX_DEPTH` levels, naming the key (without
+    recursion, so that any depth is refused rather than overflowing the stack).
+
+    >>> check_depth({"geometry": {"bucket": {"exit_angle": [[[[1.0]]]]}}})
+    Traceback (most recent call last):
+    ...
+    pelton_app.casefile.CaseError: geometry.bucket.exit_angle nests tables or arrays past 6 levels: no case key is that deep
+    """
+    stack = [(data, 0, "")]
+    while stack:
+        value, depth, key = stack.pop()
+        if depth > MAX_DEPTH:
+            raise CaseError(f"{key.split('[')[0] or source} nests tables or arrays past {MAX_DEPTH} levels: no case key is that deep")
+        if isinstance(value, dict):
+            stack.extend((v, depth + 1, f"{key}.{k}" if key else str(k)) for k, v in value.items())
+        elif isinstance(value, list):
+            stack.extend((v, depth + 1, f"{key}[{i}]") for i, v in enumerate(value))
 
 
 def validate(data: dict, base: Path | None = None) -> Case:
@@ -401,6 +429,7 @@ def validate(data: dict, base: Path | None = None) -> Case:
     CaseError
         As for :func:`parse_case`.
     """
+    check_depth(data)
     try:
         case = Case.model_validate(data)
     except ValidationError as exc:
@@ -461,7 +490,7 @@ def _check_mesh(case: Case, base: Path | None) -> None:
     case.geometry.stl = str(path.resolve())
 
 
-def parse_value(text: str) -> Any:
+def parse_value(text: str, key: str = "value") -> Any:
     """A ``--set`` value as TOML reads it (``0.01``, ``true``, ``"dbc"``, ``[1, 2]``, ``{a = 1}``);
     a bare word that is not TOML is taken as a string.
 
@@ -470,6 +499,8 @@ def parse_value(text: str) -> Any:
     """
     try:
         return tomllib.loads(f"v = {text}")["v"]
+    except RecursionError:
+        raise CaseError(f"--set {key}: the value nests arrays or inline tables too deeply: a case file has at most {MAX_DEPTH} levels") from None
     except tomllib.TOMLDecodeError:
         if re.fullmatch(r"[A-Za-z_][\w:.\-]*", text):
             return text
@@ -502,6 +533,7 @@ def apply_overrides(data: dict, overrides) -> dict:
     """
     import copy
 
+    check_depth(data)
     data = copy.deepcopy(data)
     for item in overrides:
         key, sep, text = item.partition("=")
@@ -514,7 +546,7 @@ def apply_overrides(data: dict, overrides) -> dict:
             node = node.setdefault(table, {})
             if not isinstance(node, dict):
                 raise CaseError(f"--set {key}: {'.'.join(tables[: i + 1])} is not a table")
-        node[name] = parse_value(text.strip())
+        node[name] = parse_value(text.strip(), key)
     return data
 
 
@@ -656,11 +688,18 @@ def estimate(prepared, device: str):
 
     from pelton_app import cost
 
+    from sph.neighbours import CellGrid
+
     scene = prepared.scene
     scheme = Scheme.from_physics(prepared.physics, scene.dim, scene.dp, False, False, scene.mirror)
     steps = cost.steps_floor(prepared.t_end, prepared.output_every, scheme.h, scheme.c0, scheme.cfl)
+    try:
+        cells = CellGrid.covering(scene.domain_lo, scene.domain_hi, scheme.cell, scene.dim).n_cells
+    except ValueError as exc:  # more cells than an index holds
+        raise CaseError(f"resolution.dp: {exc}") from None
     return cost.Estimate(slots=particle_slots(prepared), fluid=int(scene.n_fluid), boundary=int(scene.n_boundary), steps=steps,
-                         device=device, workers=cost.workers(device))
+                         device=device, workers=cost.workers(device), cells=int(cells), bodies=len(scene.bodies),
+                         moving=any(b.motion is not None for b in scene.bodies))
 
 
 def _refuse_run_length(prepared, estimate) -> None:
@@ -720,8 +759,6 @@ def prepare(case: Case, device: str | None = None, max_wall_s: float | None = No
         the geometry, t_end before a window, ...), a run larger than the memory available, past
         the computational bounds or past ``max_wall_s``.
     """
-    from pelton_app import cost
-
     module = case.module
     kwargs = case.keywords()
     if device is not None:
@@ -752,6 +789,10 @@ def prepare(case: Case, device: str | None = None, max_wall_s: float | None = No
         raise CaseError(_name_key(str(exc), kwargs)) from None
     _refuse_size(particle_slots(prepared), limit, alias, f"dp = {prepared.settings.get('dp', dp):g} m gives")
     prepared.estimate = estimate(prepared, alias)
+    if prepared.estimate.bytes > limit:
+        raise CaseError(f"resolution.dp: the run needs about {prepared.estimate.bytes / 1e9:.3g} GB ({prepared.estimate.slots:.3g} particle slots, "
+                        f"{prepared.estimate.cells:.3g} cells of the neighbour grid), more than the {limit / 1e9:.3g} GB available on {alias}: "
+                        "use a larger dp or a shorter run")
     _refuse_run_length(prepared, prepared.estimate)
     _refuse_cost(prepared.estimate, max_wall_s)
     prepared.settings.setdefault("device", alias)

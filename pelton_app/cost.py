@@ -32,6 +32,19 @@ rounded down."""
 GPU_PARTICLE_STEPS = 1.0e8
 """Particle-steps per second on a GPU [1/s]: 1.03-1.18e8 on an NVIDIA H100 at 0.4-5 M particles
 (docs/performance.md); a smaller GPU is slower, so the wall time of a GPU run is a floor."""
+BYTES_PER_SLOT = 170
+"""Device memory per particle slot [B] (measured 166-177 B by ``pelton bench``)."""
+BYTES_PER_SLOT_MOVING = 36
+"""More device memory per slot with a moving body [B]: the reference position (3 float64) and
+the wall acceleration (3 float32)."""
+BYTES_PER_CELL = 8
+"""Device memory per cell of the neighbour grid [B]: the start index of each cell in the wall
+and the fluid regions (two 4-byte integers)."""
+SERIES_BYTES_PER_BODY = 2048 * 2 * 24
+"""Device memory of one body's load series [B]: force and torque (float64 3-vectors) for the
+2048 steps that :class:`sph.Solver` buffers between two reads."""
+SERIES_BYTES = 2048 * 2 * 8
+"""Device memory of the time and time-step series of those steps [B]."""
 STEP_OVERHEAD_S = {"cpu": 4e-3, "cuda": 1e-4}
 """Wall time of a step beyond its particle work [s]: some forty kernel launches and the thread
 pool's hand-offs on the CPU (5.7 ms a step for 794 slots of the 2D rotating bucket on 2 cores, of
@@ -78,6 +91,13 @@ class Estimate:
         Warp device.
     workers : int
         CPU cores sharing the work (1 on a GPU) [-].
+    cells : int
+        Cells of the neighbour grid over the domain box [-].
+    bodies : int
+        Wall bodies, each with a device buffer of its force and torque series [-].
+    moving : bool
+        Whether a body moves (each slot then also holds its reference position and wall
+        acceleration).
     """
 
     slots: int
@@ -86,6 +106,18 @@ class Estimate:
     steps: int
     device: str
     workers: int = 1
+    cells: int = 0
+    bodies: int = 0
+    moving: bool = False
+
+    @property
+    def bytes(self) -> int:
+        """Device memory the solver allocates [B]: :data:`BYTES_PER_SLOT` per particle slot,
+        :data:`BYTES_PER_CELL` per cell of the grid and the series buffers
+        (:data:`SERIES_BYTES_PER_BODY` per body and :data:`SERIES_BYTES` besides), with
+        :data:`BYTES_PER_SLOT_MOVING` more per slot for moving bodies."""
+        per_slot = BYTES_PER_SLOT + (BYTES_PER_SLOT_MOVING if self.moving else 0)
+        return int(self.slots * per_slot + self.cells * BYTES_PER_CELL + max(self.bodies, 1) * SERIES_BYTES_PER_BODY + SERIES_BYTES)
 
     @property
     def throughput(self) -> float:

@@ -343,8 +343,9 @@ def _translating_section(b, dp, d, profile, R, omega, z, sector, t_end, h_over_d
     inlet, column, column_vel, column_vol = bucket_scene.jet(2, dp, d, profile, plane_y, tip)
     margin = (layers + 2) * dp
     half = 0.5 * b.width + 1.0 * d
-    lo = (-half, float(ps.positions[:, 1].min()) - u * t_end - margin)
-    hi = (half, plane_y + tank.buffer_layers(h_over_dp) * dp)
+    # the section's own extent too: a one-cup preset (klemetsen) is not centred on the jet
+    lo = (min(-half, float(ps.positions[:, 0].min()) - margin), float(ps.positions[:, 1].min()) - u * t_end - margin)
+    hi = (max(half, float(ps.positions[:, 0].max()) + margin), plane_y + tank.buffer_layers(h_over_dp) * dp)
     scene = Scene(dim=2, dp=dp, domain_lo=lo, domain_hi=hi)
     scene.add_fluid(column, velocities=column_vel, volumes=column_vol)
     axis_point, axis = (-R, 0.0, 0.0), (0.0, 0.0, -1.0)

@@ -153,3 +153,22 @@ def test_runner_sweep_from_separate_points_finds_euler_peak():
     assert x["theory_peak_phi"] == pytest.approx(0.5, abs=0.005)
     assert x["peak_efficiency"] == pytest.approx((1 - math.cos(math.radians(beta))) / 2, rel=1e-9)
     assert x["torque_balance_difference"] == pytest.approx(0.007)
+
+
+@pytest.mark.parametrize("preset", ["double-cup", "klemetsen"])
+def test_every_documented_preset_of_the_moving_section_stays_in_its_domain_and_runs(preset):
+    # issue 25: the klemetsen section (one cup, not centred on the jet) reached past the domain
+    # box and the run stopped at its first step
+    from sph import Solver
+
+    dp = bucket_rotating.JET_DIAMETER / 6
+    prepared = bucket_rotating.prepare(dp=dp, preset=preset, t_end=0.004)
+    scene = prepared.scene
+    body = scene.bodies[0].positions
+    speed = float(-prepared.scene.bodies[0].motion.velocity[0][1])
+    travelled = body - np.array([0.0, speed * prepared.t_end, 0.0])
+    for where in (body, travelled):
+        assert np.all(where[:, :2] > np.asarray(scene.domain_lo)[:2]) and np.all(where[:, :2] < np.asarray(scene.domain_hi)[:2])
+    solver = Solver(scene, prepared.physics)
+    solver.run_steps(30)  # a HealthError here is the failure
+    assert solver.steps == 30 and solver.removed == 0
