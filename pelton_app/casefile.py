@@ -692,7 +692,7 @@ def estimate(prepared, device: str):
 
     scene = prepared.scene
     scheme = Scheme.from_physics(prepared.physics, scene.dim, scene.dp, False, False, scene.mirror)
-    steps = cost.steps_floor(prepared.t_end, prepared.output_every, scheme.h, scheme.c0, scheme.cfl)
+    steps = cost.steps_floor(prepared.t_end, scheme.h, scheme.c0, scheme.cfl)
     try:
         cells = CellGrid.covering(scene.domain_lo, scene.domain_hi, scheme.cell, scene.dim).n_cells
     except ValueError as exc:  # more cells than an index holds

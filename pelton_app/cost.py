@@ -6,17 +6,16 @@ one past :data:`WALL_LIMIT_S` unless ``--yes`` is given; the computational bound
 every command that prepares a case.
 
 The step count is a floor: the acoustic time step of :mod:`sph.integrator`,
-dt <= CFL h / c0 (the force and viscous conditions only shorten it), gives at least
-t_end c0 / (CFL h) steps, plus one for each write instant (the last step before an instant is
-cut to land on it). The wall time is steps x (slots over the engine's throughput measured by
+dt <= CFL h / c0 (the force and viscous conditions only shorten it, as does the cut of the last
+step before each write instant), gives at least t_end c0 / (CFL h) steps. The wall time is steps x (slots over the engine's throughput measured by
 ``pelton bench`` (docs/performance.md): :data:`CPU_PARTICLE_STEPS_PER_CORE` per CPU core,
 :data:`GPU_PARTICLE_STEPS` on a GPU; plus :data:`STEP_OVERHEAD_S`, the launch cost of a step that
 dominates small runs).
 
->>> steps_floor(t_end=0.03, output_every=1e-4, h=0.017, c0=400.0, cfl=0.2)
-3830
->>> Estimate(slots=4252, fluid=2556, boundary=1696, steps=3830, device="cpu", workers=2).wall_s
-47.89...
+>>> steps_floor(t_end=0.03, h=0.017, c0=400.0, cfl=0.2)
+3530
+>>> Estimate(slots=4252, fluid=2556, boundary=1696, steps=3530, device="cpu", workers=2).wall_s
+44.13...
 """
 
 from __future__ import annotations
@@ -58,12 +57,12 @@ MAX_STEPS = 1.0e9
 """Most time steps a run may need [-]: 1e9 steps take years on any device the engine runs on."""
 
 
-def steps_floor(t_end: float, output_every: float, h: float, c0: float, cfl: float) -> int:
-    """The fewest time steps that reach ``t_end`` [s] with write instants every
-    ``output_every`` [s], smoothing length ``h`` [m], speed of sound ``c0`` [m/s] and Courant
-    number ``cfl`` [-] (module docstring); ``MAX_STEPS`` + 1 where that overflows."""
+def steps_floor(t_end: float, h: float, c0: float, cfl: float) -> int:
+    """The fewest time steps that reach ``t_end`` [s] with smoothing length ``h`` [m], speed of
+    sound ``c0`` [m/s] and Courant number ``cfl`` [-] (module docstring); ``MAX_STEPS`` + 1 where
+    that overflows."""
     try:
-        steps = t_end * c0 / (cfl * h) + t_end / output_every
+        steps = t_end * c0 / (cfl * h)
     except (OverflowError, ZeroDivisionError):
         steps = math.inf
     return int(min(math.ceil(steps), MAX_STEPS + 1)) if math.isfinite(steps) else int(MAX_STEPS + 1)

@@ -192,7 +192,10 @@ def test_ctrl_c_stops_cleanly_and_resume_repeats_the_run(reference, tmp_path):
     process = spawn(*TINY, "--out", str(out), "--no-report", cwd=tmp_path)
     wait_for_checkpoint(process, out)
     process.send_signal(signal.SIGINT)
+    sent = time.monotonic()
     stdout, stderr = process.communicate(timeout=120)
+    # issue 24: it stops after the step in progress, writes its checkpoint and summary, and exits
+    assert time.monotonic() - sent < 3.0
     assert process.returncode == 130, stderr
     assert "stopping after this time step" in stderr and "continue with pelton simulate --resume" in stderr
     summary = json.loads((out / "summary.json").read_text())
@@ -244,6 +247,19 @@ MOVING = ["bucket-rotating", "--set", f"resolution.dp={0.037 / 6!r}", "--set", "
 """The 2D bucket section moving under the jet (an inlet, a moving tracked body, the case's
 momentum balance over each write interval carried in ``Prepared.memory``) at d_j/dp = 6 for
 0.02 s: 40 write instants, about 2000 steps, some 10 s of stepping on the CPU."""
+
+
+def test_a_second_ctrl_c_stops_at_once(tmp_path):
+    out = tmp_path / "twice"
+    process = spawn(*TINY, "--out", str(out), "--no-report", cwd=tmp_path)
+    wait_for_checkpoint(process, out)
+    process.send_signal(signal.SIGINT)
+    process.send_signal(signal.SIGINT)
+    sent = time.monotonic()
+    _, stderr = process.communicate(timeout=60)
+    assert time.monotonic() - sent < 3.0 and process.returncode == 130, stderr
+    assert json.loads((out / "summary.json").read_text())["status"] == "interrupted"
+    assert invoke("--resume", "--out", str(out), "--no-report").exit_code == 0
 
 
 def test_random_sigint_and_sigkill_with_an_inlet_and_a_moving_body_resume_bit_for_bit(tmp_path):
@@ -336,3 +352,32 @@ def test_resume_of_a_changed_case_or_a_damaged_checkpoint_is_one_line(reference,
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: cannot resume: checkpoint") and message in lines[0], lines
     assert checkpoint.read_bytes() == before
+
+
+def test_a_run_past_the_cost_limit_is_refused_at_once_with_its_estimate(tmp_path):
+    # issue 24: resolution.dp = 0.0001 started 12 M particles on 2 cores with no estimate
+    out = tmp_path / "huge"
+    start = time.monotonic()
+    process = spawn("--set", "resolution.dp=0.0001", "--out", str(out), cwd=tmp_path)
+    _, stderr = process.communicate(timeout=60)
+    elapsed = time.monotonic() - start
+    lines = [line for line in stderr.splitlines() if not line.startswith("Warp CUDA warning")]
+    assert process.returncode == 2 and len(lines) == 1, stderr
+    assert lines[0].startswith("error: resolution.dp: the run needs about") and "pass --yes to run it anyway" in lines[0]
+    assert "particle slots" in lines[0] and "time steps on cpu" in lines[0]
+    assert elapsed < 10.0 and not out.exists()
+
+
+def test_the_estimate_comes_first_and_its_step_floor_holds(reference):
+    from pelton_app import cost
+
+    directory, _ = reference
+    summary = json.loads((directory / "summary.json").read_text())
+    prepared = casefile.prepare(casefile.load(str(directory / "case.toml")), "cpu")
+    estimate = prepared.estimate
+    assert estimate.slots == summary["particle_slots"] and estimate.fluid + estimate.boundary == summary["particles"]
+    # the acoustic floor: the adaptive step is at most CFL h / c0, so the run takes at least as many
+    assert estimate.steps <= summary["steps"] <= 1.5 * estimate.steps
+    assert estimate.wall_s == pytest.approx(estimate.steps * (estimate.slots / estimate.throughput + cost.STEP_OVERHEAD_S["cpu"]))
+    result = invoke(*TINY, "--out", str(directory.parent / "again"), "--no-report")
+    assert result.exit_code == 0 and result.stderr.splitlines()[0] == estimate.line()
