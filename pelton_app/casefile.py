@@ -616,12 +616,19 @@ def to_toml(case: Case) -> str:
     return tomli_w.dumps(case.to_dict())
 
 
+def _bounds_text(field) -> str:
+    """`` Bounds: >= a, <= b.`` for a field with numeric bounds, or nothing."""
+    signs = {"gt": ">", "ge": ">=", "lt": "<", "le": "<="}
+    parts = [f"{sign} {getattr(m, attr):g}" for m in field.metadata for attr, sign in signs.items() if isinstance(getattr(m, attr, None), (int, float))]
+    return f" Bounds: {', '.join(parts)}." if parts else ""
+
+
 def describe_keys() -> list:
     """(dotted key, description) of every documented key, for ``pelton cases keys``."""
     rows = []
     for table, field in Case.model_fields.items():
         for name, sub in field.annotation.model_fields.items():
-            rows.append((f"{table}.{name}", sub.description or ""))
+            rows.append((f"{table}.{name}", (sub.description or "") + _bounds_text(sub)))
     rows.append(("physics.<name>", "Any other key of [physics]: an override of sph.Physics (e.g. shepard_every = 50, density_diffusion = false)."))
     rows.append(("effective_physics.<name>", "Written by a run into its case.toml: every sph.Physics setting the run used (a record; not read)."))
     return rows

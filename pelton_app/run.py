@@ -339,11 +339,9 @@ def check_directory(directory: Path, resume: bool, force: bool) -> RunLock:
     if directory.exists() and not directory.is_dir():
         raise RunError(f"--out {directory} is a file, not a directory")
     found = holds_run(directory) if directory.is_dir() else None
-    lock = RunLock(directory).acquire()
     if found and not (resume or force):
-        lock.release()
         raise RunError(f"{directory} already holds a run ({found}): use --resume to continue it, --force to start over, or another --out")
-    return lock
+    return RunLock(directory).acquire()
 
 
 def simulate(case: casefile.Case, directory: Path, prepared, resume: bool = False, pdf: bool = False, report: bool = True) -> Outcome:

@@ -172,7 +172,8 @@ def test_a_health_stop_is_recorded_as_failed(tmp_path):
     out = tmp_path / "unstable"
     result = invoke("hydrostatic", "--set", "resolution.dp=0.1", "--set", "physics.dt_min=0.01", "--out", str(out), "--no-report")
     assert result.exit_code == 1
-    assert result.stderr.strip().splitlines() == [result.stderr.strip()] and "time step collapsed below its guard dt_min" in result.stderr
+    estimate, error = result.stderr.strip().splitlines()  # the estimate first, then the one line of the cause
+    assert estimate.startswith("estimate: ") and error.startswith("error: ") and "time step collapsed below its guard dt_min" in error
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "failed" and summary["result"] == {} and summary["cause"].startswith("run stopped: time step collapsed")
     assert summary["health"]["step"] == 1 and summary["health"]["cause"] == "time step collapsed below its guard dt_min"
