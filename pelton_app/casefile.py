@@ -794,7 +794,12 @@ def prepare(case: Case, device: str | None = None, max_wall_s: float | None = No
         raise
     except ValueError as exc:
         raise CaseError(_name_key(str(exc), kwargs)) from None
-    _refuse_size(particle_slots(prepared), limit, alias, f"dp = {prepared.settings.get('dp', dp):g} m gives")
+    slots = particle_slots(prepared)
+    initial = prepared.scene.n_fluid + prepared.scene.n_boundary
+    if prepared.scene.inlets and slots * BYTES_PER_PARTICLE > limit and slots > 2 * initial:  # the inlets' water over the run
+        raise CaseError(f"run.t_end: the inlets fill about {slots:.3g} particle slots over the run, {slots * BYTES_PER_PARTICLE / 1e9:.3g} GB at "
+                        f"{BYTES_PER_PARTICLE} B/particle, more than the {limit / 1e9:.3g} GB available on {alias}: use a shorter t_end or a larger dp")
+    _refuse_size(slots, limit, alias, f"dp = {prepared.settings.get('dp', dp):g} m gives")
     prepared.estimate = estimate(prepared, alias)
     if prepared.estimate.bytes > limit:
         raise CaseError(f"resolution.dp: the run needs about {prepared.estimate.bytes / 1e9:.3g} GB ({prepared.estimate.slots:.3g} particle slots, "

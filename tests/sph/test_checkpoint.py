@@ -44,3 +44,43 @@ def test_checkpoint_of_other_settings_is_refused(tmp_path):
     other = Solver(scene, physics.replace(cfl=0.1))
     with pytest.raises(SceneError, match="other settings"):
         other.load_checkpoint(tmp_path / "state.npz")
+
+
+def test_a_stop_request_returns_within_a_step_and_resumes_exactly(tmp_path):
+    """Solver.request_stop (what Ctrl-C calls) ends run() after the step in progress, between two
+    write instants, and a checkpoint there resumes the run bit for bit."""
+    import threading
+    import time
+
+    scene, physics = _scene()
+    straight = Solver(scene, physics)
+    straight.run(0.04)
+    stopped = Solver(scene, physics)
+    stopped.run_steps(5)  # every kernel built, so the timing below is the stepping's
+    timer = threading.Timer(0.3, stopped.request_stop)
+    timer.start()
+    asked = time.monotonic() + 0.3
+    stopped.run(0.04)
+    returned = time.monotonic()
+    timer.join()
+    assert 0.0 < stopped.time < 0.04 and stopped.stop_requested
+    assert returned - asked < 1.0  # the issue asks for a stop within a second
+    stopped.save_checkpoint(tmp_path / "state.npz", extra={"note": np.arange(3.0)})
+    resumed = Solver(scene, physics)
+    assert np.array_equal(resumed.load_checkpoint(tmp_path / "state.npz")["note"], np.arange(3.0))
+    resumed.run(0.04)
+    assert resumed.steps == straight.steps
+    np.testing.assert_array_equal(resumed.fields().position, straight.fields().position)
+    np.testing.assert_array_equal(resumed.body_loads().force, straight.body_loads().force)
+
+
+def test_a_damaged_checkpoint_is_refused_and_leaves_the_solver_as_it_was(tmp_path):
+    scene, physics = _scene()
+    solver = Solver(scene, physics)
+    path = tmp_path / "state.npz"
+    solver.save_checkpoint(path)
+    path.write_bytes(path.read_bytes()[:200])
+    before = solver.fields().position.copy()
+    with pytest.raises(SceneError, match="cannot be read"):
+        solver.load_checkpoint(path)
+    np.testing.assert_array_equal(solver.fields().position, before)
