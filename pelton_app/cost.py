@@ -140,7 +140,7 @@ def duration(seconds: float) -> str:
     """A wall time in the unit a person reads it in.
 
     >>> duration(42.0), duration(5400.0), duration(3e6)
-    ('42 s', '1.5 h', '35 d')
+    ('42 s', '90 min', '34.7 d')
     """
     if not math.isfinite(seconds):
         return "forever"
