@@ -64,97 +64,27 @@ DEFAULT_BETA_DEG = 165.0
 DEFAULT_TEMPERATURE_C = 20.0
 """Default water temperature [degC]."""
 
+HEAD_BOUNDS_M = (1.0, 10000.0)
+"""Net heads a design is computed for [m]: outside them the input is refused, not warned. Ten
+kilometres is past any relief on Earth; below a metre the jet carries no useful energy."""
 
-def reference_jet_ratio(head, cv=DEFAULT_CV, beta_deg=DEFAULT_BETA_DEG):
-    r"""Jet ratio :math:`D/d_j` of the runner that runs at the built units' reference speed.
+FLOW_BOUNDS_M3_S = (1e-5, 1e5)
+"""Total flows a design is computed for [m^3/s]: 0.01 L/s to a large river's flood."""
 
-    The reference speed of a jet's power (de Siervo & Lugaresi's per-jet specific speed,
-    :func:`experience_specific_speed`) sets the pitch diameter at :math:`\varphi_{opt}`, the jet's
-    flow sets :math:`d_j`; both scale as the square root of the flow per jet, so their ratio
-    depends on the head alone (6.9 at 50 m, 8 at 93 m, 12 at 500 m). Below
-    :data:`JET_RATIO_LIMITS`' lower limit the head is lower than that of the Pelton units the
-    correlation describes, whatever the flow and the number of jets: such a site is usually
-    given a Francis turbine (for small flows a Turgo or cross-flow turbine).
+PELTON_NQ_PER_JET = (1.66, 8.3)
+r"""Range of the specific speed per jet :math:`n_q = n\sqrt{Q/z}/H^{3/4}` (rpm, m^3/s, m) of
+Pelton turbines [-]: :math:`0.005 \le n_{QE} \le 0.025` per jet with
+:math:`n_{QE} = n\sqrt{Q}/(gH)^{3/4}` (n in 1/s; ESHA, *Guide on how to develop a small
+hydropower plant*, 2004, ch. 6), times :math:`60\,g^{3/4} = 332.6`. A site whose design lands
+outside it is a Francis, crossflow or Turgo site (above) rather than a Pelton one."""
 
-    Parameters
-    ----------
-    head : float
-        Net head [m].
-    cv : float, optional
-        Nozzle velocity coefficient [-].
-    beta_deg : float, optional
-        Bucket exit angle [deg].
+PELTON_HEAD_MAX_M = 2000.0
+"""Head above which a design is warned [m]: the highest built Pelton head is 1883 m (Bieudron,
+Switzerland, 1998)."""
 
-    Returns
-    -------
-    float
-        :math:`D_{ref}/d_j` [-].
-
-    Examples
-    --------
-    >>> round(reference_jet_ratio(50.0), 2), round(reference_jet_ratio(500.0), 1)
-    (6.87, 12.0)
-    """
-    flow = 1.0  # m^3/s: the ratio does not depend on it
-    v_j = float(turbine.jet_velocity(head, cv))
-    phi = float(turbine.optimum_speed_ratio(cv))
-    u = phi * float(turbine.spouting_velocity(head))
-    power = float(turbine.hydraulic_efficiency(phi, cv, beta_deg)) * float(turbine.hydraulic_power(flow, head, 1000.0))
-    speed = float(speed_for_specific_speed(experience_specific_speed(head), power, head))
-    return float(turbine.pitch_diameter(u, speed)) / float(turbine.jet_diameter(flow, v_j))
-
-
-class DesignError(ValueError):
-    """A design request that cannot be met; the message names the failing input or constraint."""
-
-
-class DesignInputError(DesignError):
-    """An input outside its physical or admissible range."""
-
-
-class InfeasibleDesignError(DesignError):
-    """Inputs that are each valid but admit no Pelton design together."""
-
-
-@dataclasses.dataclass(frozen=True)
-class PeltonDesign:
-    """Result of :func:`preliminary_design`, in SI units (speeds in rpm).
-
-    Every field is a plain Python number (or a tuple of strings for ``warnings``), so
-    ``dataclasses.asdict`` gives a JSON-ready dictionary.
-    """
-
-    head_m: float
-    flow_m3_s: float
-    jets: int
-    frequency_hz: float
-    cv: float
-    beta_deg: float
-    temperature_c: float
-    density_kg_m3: float
-    kinematic_viscosity_m2_s: float
-    jet_velocity_m_s: float
-    jet_diameter_m: float
-    jet_reynolds: float
-    phi: float
-    bucket_speed_m_s: float
-    speed_target_rpm: float
-    pole_pairs: int
-    speed_rpm: float
-    pitch_diameter_m: float
-    jet_ratio: float
-    bucket_width_m: float
-    n_buckets: int
-    efficiency_hydraulic: float
-    hydraulic_power_w: float
-    power_w: float
-    torque_nm: float
-    runaway_speed_rpm: float
-    specific_speed: float
-    specific_speed_per_jet: float
-    specific_speed_dimensionless: float
-    specific_speed_nq_per_jet: float
-    warnings: tuple[str, ...]
+JET_DIAMETER_MAX_M = 0.6
+"""Jet diameter above which a design is warned [m]: built Pelton nozzles stay below about
+0.6 m; a larger jet asks for more units or another turbine type."""
 
 
 def _require_positive(name, value, unit):
@@ -377,6 +307,9 @@ def preliminary_design(
     """
     head = _require_positive("head", head, "m")
     flow = _require_positive("flow", flow, "m^3/s")
+    for name, value, (low, high), unit in (("head", head, HEAD_BOUNDS_M, "m"), ("flow", flow, FLOW_BOUNDS_M3_S, "m^3/s")):
+        if not low <= value <= high:
+            raise DesignInputError(f"{name} must lie between {low:g} and {high:g} {unit}, got {value:g}")
     try:
         whole = float(jets).is_integer()
     except (TypeError, ValueError):
@@ -418,13 +351,17 @@ def preliminary_design(
             "consider a slower generator (more pole pairs)"
         )
 
-    reference = reference_jet_ratio(head, cv, beta_deg)
-    if reference < JET_RATIO_LIMITS[0]:
-        warnings.append(
-            f"not a Pelton site: at H = {head:g} m the built Pelton units' speed (de Siervo & Lugaresi 1978) gives a runner of "
-            f"D/d_j = {reference:.1f}, below {JET_RATIO_LIMITS[0]:g} with any flow and number of jets: this head is usually given a "
-            f"Francis turbine (for small flows a Turgo or cross-flow turbine); this design: a {diameter:.2f} m runner at {speed:.0f} rpm"
-        )
+    n_q = float(turbine.flow_specific_speed(speed, flow / jets, head))
+    if not PELTON_NQ_PER_JET[0] <= n_q <= PELTON_NQ_PER_JET[1]:
+        side = "above" if n_q > PELTON_NQ_PER_JET[1] else "below"
+        warnings.append(f"no Pelton site: the specific speed per jet n_q = {n_q:.2f} lies {side} the Pelton range "
+                        f"{PELTON_NQ_PER_JET[0]:g}-{PELTON_NQ_PER_JET[1]:g} (ESHA 2004); "
+                        + ("a Francis, Turgo or crossflow turbine suits this head and flow" if side == "above" else "the flow is small for the head"))
+    if d_j > JET_DIAMETER_MAX_M:
+        warnings.append(f"jet diameter {d_j:.2f} m is past built Pelton jets (below about {JET_DIAMETER_MAX_M:g} m): "
+                        "no Pelton site for one unit; split the flow over more units or choose another turbine type")
+    if head > PELTON_HEAD_MAX_M:
+        warnings.append(f"head {head:g} m is above the highest built Pelton head (1883 m, Bieudron)")
 
     power = float(turbine.runner_power(flow, v_j, u, beta_deg, rho))
     return PeltonDesign(

@@ -349,7 +349,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, preset="double-cu
                   pitch_ratio=pitch_ratio, n_buckets=z, sector=sector if dim == 3 else 1, profile=profile, alpha=alpha,
                   c0_factor=c0_factor, symmetry_plane=symmetry_plane, R=R, omega=omega, u=u)
 
-    previous = {}
+    previous = {}  # the previous instant's fluid, for the momentum balance over the interval (Prepared.memory)
 
     def sample(solver):
         f = solver.fields()
@@ -365,7 +365,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, preset="double-cu
 
     settings = {k: v for k, v in inputs.items() if k not in ("R", "omega", "u", "name")}
     settings["t_end"] = layout.t_end
-    return Prepared(name, scene, scheme, layout.t_end, OUTPUT_DT, sample, summarise, settings)
+    return Prepared(name, scene, scheme, layout.t_end, OUTPUT_DT, sample, summarise, settings, memory=previous)
 
 
 def run(dp=None, device="cpu", walls="adami", dim=None, **options):
@@ -408,8 +408,9 @@ def _translating_section(b, dp, d, profile, R, omega, z, sector, t_end, h_over_d
     inlet, column, column_vel, column_vol = bucket_scene.jet(2, dp, d, profile, plane_y, tip)
     margin = (layers + 2) * dp
     half = 0.5 * b.width + 1.0 * d
-    lo = (-half, float(ps.positions[:, 1].min()) - u * t_end - margin)
-    hi = (half, plane_y + tank.buffer_layers(h_over_dp) * dp)
+    # the section's own extent too: a one-cup preset (klemetsen) is not centred on the jet
+    lo = (min(-half, float(ps.positions[:, 0].min()) - margin), float(ps.positions[:, 1].min()) - u * t_end - margin)
+    hi = (max(half, float(ps.positions[:, 0].max()) + margin), plane_y + tank.buffer_layers(h_over_dp) * dp)
     scene = Scene(dim=2, dp=dp, domain_lo=lo, domain_hi=hi)
     scene.add_fluid(column, velocities=column_vel, volumes=column_vol)
     axis_point, axis = (-R, 0.0, 0.0), (0.0, 0.0, -1.0)
