@@ -87,6 +87,59 @@ JET_DIAMETER_MAX_M = 0.6
 0.6 m; a larger jet asks for more units or another turbine type."""
 
 
+class DesignError(ValueError):
+    """A design request that cannot be met; the message names the failing input or constraint."""
+
+
+class DesignInputError(DesignError):
+    """An input outside its physical or admissible range."""
+
+
+class InfeasibleDesignError(DesignError):
+    """Inputs that are each valid but admit no Pelton design together."""
+
+
+@dataclasses.dataclass(frozen=True)
+class PeltonDesign:
+    """Result of :func:`preliminary_design`, in SI units (speeds in rpm).
+
+    Every field is a plain Python number (or a tuple of strings for ``warnings``), so
+    ``dataclasses.asdict`` gives a JSON-ready dictionary.
+    """
+
+    head_m: float
+    flow_m3_s: float
+    jets: int
+    frequency_hz: float
+    cv: float
+    beta_deg: float
+    temperature_c: float
+    density_kg_m3: float
+    kinematic_viscosity_m2_s: float
+    jet_velocity_m_s: float
+    jet_diameter_m: float
+    jet_reynolds: float
+    phi: float
+    bucket_speed_m_s: float
+    speed_target_rpm: float
+    pole_pairs: int
+    speed_rpm: float
+    pitch_diameter_m: float
+    jet_ratio: float
+    bucket_width_m: float
+    n_buckets: int
+    efficiency_hydraulic: float
+    hydraulic_power_w: float
+    power_w: float
+    torque_nm: float
+    runaway_speed_rpm: float
+    specific_speed: float
+    specific_speed_per_jet: float
+    specific_speed_dimensionless: float
+    specific_speed_nq_per_jet: float
+    warnings: tuple[str, ...]
+
+
 def _require_positive(name, value, unit):
     """Return value as float or raise DesignInputError if it is not a positive finite number."""
     x = float(value)
