@@ -88,9 +88,10 @@ gravity, and the low-dissipation scheme chosen on this case (docs/validation.md,
 Riemann fluxes of Zhang, Hu & Adams (2017) with their limiter and no delta-SPH (their continuity
 flux diffuses the density). In 2D the sheet keeps 0.843, 0.971 and 1.007 of its speed at
 jet/dp = 5, 10 and 20 with it, against 0.842, 0.917 and 0.962 with the bucket cases' alpha = 0.1
-and delta-SPH, in as many steps (17.8 k against 18.1 k at jet/dp = 10). With particle shifting as well it keeps 0.994 at
-jet/dp = 10 but 0.763 at 5, where shifting a sheet five particles thick pushes particles into
-the wall: shifting stays an option (``physics.shifting``)."""
+and delta-SPH, in as many steps (17.8 k against 18.1 k at jet/dp = 10). With particle
+shifting as well it keeps 0.763, 0.993 and 1.038 at jet/dp = 5, 10 and 20: at 5 the shift
+pushes particles of a sheet five particles thick into the wall, at 20 it puts energy in;
+shifting stays an option (``physics.shifting``)."""
 NU_WATER = 1.0e-6
 """Kinematic viscosity of water at 20 °C [m²/s], for the boundary-layer estimate."""
 DIMS = (2, 3)
