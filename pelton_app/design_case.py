@@ -159,9 +159,9 @@ def write_runner_case(design, path: str | os.PathLike, model_jet_diameter: float
         casefile.validate(tables)
     except casefile.CaseError as exc:
         raise DesignCaseError(f"the designed runner does not make a case: {exc}") from None
+    from pelton_app.run import write_text_atomic
+
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    part = path.with_name(f".{path.name}.part")
-    part.write_text(header + tomli_w.dumps(tables))
-    os.replace(part, path)
+    write_text_atomic(path, header + tomli_w.dumps(tables))
     return path

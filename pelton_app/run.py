@@ -84,7 +84,7 @@ class Outcome:
     warnings: list = field(default_factory=list)
 
 
-def _write_text(path: Path, text: str) -> None:
+def write_text_atomic(path: Path, text: str) -> None:
     """Write ``text`` to ``path`` through a temporary file and a rename."""
     tmp = path.with_name(f".{path.name}.part")
     tmp.write_text(text)
@@ -106,7 +106,7 @@ def _jsonable(value):
 
 def write_json(path: Path, data: dict) -> None:
     """Strict JSON (no NaN), written atomically."""
-    _write_text(path, json.dumps(_jsonable(data), indent=2, allow_nan=False) + "\n")
+    write_text_atomic(path, json.dumps(_jsonable(data), indent=2, allow_nan=False) + "\n")
 
 
 def write_timeseries(path: Path, series) -> None:
@@ -119,7 +119,7 @@ def write_timeseries(path: Path, series) -> None:
     writer.writerow(names)
     for row in zip(*(series.scalars[n] for n in names)):
         writer.writerow([repr(float(v)) for v in row])
-    _write_text(path, buffer.getvalue())
+    write_text_atomic(path, buffer.getvalue())
 
 
 def versions() -> dict:
@@ -381,7 +381,7 @@ def simulate(case: casefile.Case, directory: Path, prepared, resume: bool = Fals
                 shutil.rmtree(path)
             elif path.exists():
                 path.unlink()
-        _write_text(directory / CASE_FILE, casefile.to_toml(resolved))
+        write_text_atomic(directory / CASE_FILE, casefile.to_toml(resolved))
     checkpoint.mkdir(exist_ok=True)
 
     started = _now()
