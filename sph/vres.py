@@ -42,11 +42,15 @@ Water crosses the zone's surface as through an open boundary:
 
 Both levels share c0, the reference density and the Tait constants, so a density means the
 same pressure on both sides of the surface.
+
+A scene's inlets feed the coarse level (they must lie a coarse support outside the zone: a
+jet is made coarse and refined where it reaches the zone); its outlets act on both levels.
 """
 
 from __future__ import annotations
 
 import functools
+import time as _time
 from dataclasses import dataclass
 
 import numpy as np
@@ -96,6 +100,12 @@ removed from the level [-]: half a spacing, when its whole cell has crossed the 
 Until then the other level's interface point beside it lies in its cell and takes the flux."""
 
 
+SPARE_MARGIN = 0.1
+"""Slots of the fine level beyond those of its zone filled with water at rest, as a fraction
+of them [-]: for water compressed at the impact of a jet and water on its way out through the
+buffer band."""
+
+
 @dataclass(frozen=True)
 class Zone:
     """A refinement zone: the box [lo, hi] [m] whose fluid is simulated at dp / :data:`RATIO`.
@@ -130,10 +140,10 @@ def lattice_sites(lo, hi, dp, origin):
     return np.stack([g.ravel() for g in grids], axis=1)
 
 
-def _level_scene(scene: Scene, keep_fluid, sites, walls_near) -> Scene:
-    """A copy of ``scene`` with only the fluid particles ``keep_fluid`` (mask) and the bodies'
-    particles within reach (``walls_near(positions) -> mask``), then the buffer ``sites`` added
-    as the last fluid particles."""
+def _level_scene(scene: Scene, keep_fluid, sites, walls_near, with_inlets: bool) -> Scene:
+    """A copy of ``scene`` with only the fluid particles ``keep_fluid`` (mask), the bodies'
+    particles within reach (``walls_near(positions) -> mask``), its inlets if ``with_inlets``
+    and all its outlets, then the buffer ``sites`` added as the last fluid particles."""
     level = Scene(dim=scene.dim, dp=scene.dp, domain_lo=scene.domain_lo, domain_hi=scene.domain_hi, symmetry_axis=scene.symmetry_axis)
     d = scene.dim
     level.add_fluid(scene.fluid_positions[keep_fluid, :d], velocities=scene.fluid_velocities[keep_fluid, :d],
@@ -142,10 +152,27 @@ def _level_scene(scene: Scene, keep_fluid, sites, walls_near) -> Scene:
         near = walls_near(body.positions[:, :d])
         if near.any():
             level.add_body(body.name, body.positions[near, :d], body.normals[near, :d], body.volumes[near], motion=body.motion, track_force=body.track_force)
-    if scene.inlets or scene.outlets:
-        raise SceneError("a refined scene takes no inlets or outlets yet")
+    if with_inlets:
+        for inlet, duration in scene.inlets:
+            level.add_inlet(inlet, duration)
+    for point, normal in scene.outlets:
+        level.add_outlet(point[:d], normal[:d])
     level.add_fluid(sites)
     return level
+
+
+def check_inlets(scene: Scene, zone: Zone, physics: Physics) -> None:
+    """Refuse (:class:`~sph.scene.SceneError`) an inlet of the coarse ``scene`` whose plane
+    lies within one coarse kernel support of the zone: inlets feed the coarse level, and the
+    fluid they make must start outside its buffer band."""
+    d = scene.dim
+    clearance = 2.0 * physics.h_over_dp * scene.dp
+    for k, (inlet, _) in enumerate(scene.inlets):
+        centre = np.asarray(inlet.centre, float)[None, :d]
+        gap = float(zone.distance_outside(centre)[0])
+        if gap < clearance:
+            raise SceneError(f"inlet {k} at {tuple(np.round(centre[0], 6))} m lies {gap:g} m from the refinement zone: "
+                             f"a refined scene's inlets feed its coarse level and must lie at least one coarse support ({clearance:g} m) outside the zone")
 
 
 def _in_fluid_space(points, scene: Scene):
@@ -260,14 +287,17 @@ def both_going(a: wp.array(dtype=int), b: wp.array(dtype=int)):
 
 @wp.struct
 class FluxSums:
-    """The other level's sums at a point: sum_j m_j W_j [kg/m^d], sum_j m_j W_j v_j
-    [kg/m^(d-1)/s] and sum_j V_j W_j [-] over its fluid, and whether the point lies in one of
-    its particles' cells."""
+    """The other level's sums at a point on a face of normal axis ``axis``: sum_j m_j W_j
+    [kg/m^d], sum_j m_j W_j v_j [kg/m^(d-1)/s] and sum_j V_j W_j [-] over its fluid; whether
+    the point lies in one of its particles' cells (``wet``); and on which sides along the
+    face its particles in the slab of the face lie (``sides``, bits: :func:`make_creation_kernel`)."""
 
     mw: float
     mvw: wp.vec3
     vw: float
     wet: int
+    axis: int
+    sides: int
 
 
 @functools.lru_cache(maxsize=None)
@@ -276,12 +306,18 @@ def make_creation_kernel(source: Scheme):
     of the level of scheme ``source`` (the other level).
 
     An interface point takes the flux rho u.n = sum_j m_j W_j (v_j . n) / sum_j V_j W_j of
-    the other level's fluid (its Shepard-normalised momentum density) while it lies in the cell
-    of one of that level's particles (within dp/2 of it along every axis): from the moment the
-    front of the water reaches the point to the moment its rear has passed, and across the
-    face exactly where the water is, to the point's spacing. A smoothed flux sum_j m_j W_j v_j
-    without the cell test spreads a free surface that crosses the face over the other level's
-    kernel support. The ledger keeps what is below one particle's mass; negative flux draws it
+    the other level's fluid (its Shepard-normalised momentum density) while it is *wet*: while
+    it lies in the cell of one of that level's particles (within dp/2 of it along every axis),
+    or between its particles along the face: particles in the slab of the face (within dp/2
+    of it along the normal) and within one spacing on each side of the point, along every
+    direction of the face. The cell test alone takes the flux from the moment the front of the
+    water reaches the point to the moment its rear has passed, and across the face exactly
+    where the water is, to the point's spacing; but where the water stretches along the face
+    (a jet slowing down before a plate: its rows spread to 1.4 dp) the cells no longer cover
+    the face, and it lost 30 % of a jet's mass. The bracket test wets the gaps between the
+    particles and no point beyond the last of them, at a free surface along the flow. A
+    smoothed flux sum_j m_j W_j v_j without either test spreads a free surface that crosses
+    the face over the other level's kernel support. The ledger keeps what is below one particle's mass; negative flux draws it
     back to zero, never below. A particle created takes the mass-weighted mean velocity and
     the Shepard-normalised density of the same sums, half a spacing inside the face plus the
     distance it would have moved since the ledger filled.
@@ -289,6 +325,18 @@ def make_creation_kernel(source: Scheme):
     W, _ = kernel_functions(source.kernel, source.dim, source.h)
     _, _, _, image_vector, _ = source.mirror
     half_cell = 0.5 * source.dp * (1.0 + HALF_CELL_TOL)
+    reach = source.dp * (1.0 + HALF_CELL_TOL)
+    dim = source.dim
+
+    @wp.func
+    def side_bits(r: float, first_bit: int):
+        """The bit of the side of the point on which a particle at offset -r lies (0 if out of reach)."""
+        bits = int(0)
+        if r > 0.0 and r <= reach:
+            bits = first_bit
+        elif r < 0.0 and r >= -reach:
+            bits = 2 * first_bit
+        return bits
 
     @wp.func
     def flux_pair(acc: FluxSums, d: FitData, j: int, image: int, region: int, r_ij: wp.vec3, r2: float):
@@ -297,6 +345,16 @@ def make_creation_kernel(source: Scheme):
         mw = d.mass[j] * W(wp.sqrt(r2))
         if wp.max(wp.max(wp.abs(r_ij[0]), wp.abs(r_ij[1])), wp.abs(r_ij[2])) <= half_cell:
             acc.wet = 1  # the point lies in particle j's cell
+        if wp.abs(r_ij[acc.axis]) <= half_cell:  # in the slab of the face: which side along it
+            if wp.static(dim == 2):
+                acc.sides = acc.sides | side_bits(r_ij[1 - acc.axis], 1)
+            else:
+                b = (acc.axis + 1) % 3
+                c = (acc.axis + 2) % 3
+                if wp.abs(r_ij[c]) <= reach:
+                    acc.sides = acc.sides | side_bits(r_ij[b], 1)
+                if wp.abs(r_ij[b]) <= reach:
+                    acc.sides = acc.sides | side_bits(r_ij[c], 4)
         acc.mw += mw
         acc.mvw += mw * image_vector(d.vel[j], image)
         acc.vw += mw / d.rho[j]
@@ -304,8 +362,10 @@ def make_creation_kernel(source: Scheme):
 
     loop = make_point_loop(source, flux_pair)
 
+    bracketed = 3 if dim == 2 else 15  # a particle on both sides along every direction of the face
+
     @wp.func
-    def flux_sums(x: wp.vec3, g: Grid):
+    def flux_sums(x: wp.vec3, axis: int, g: Grid):
         d = FitData()
         d.kind = g.kind
         d.vel = g.vel
@@ -316,6 +376,8 @@ def make_creation_kernel(source: Scheme):
         acc.mvw = wp.vec3(0.0)
         acc.vw = float(0.0)
         acc.wet = 0
+        acc.axis = axis
+        acc.sides = 0
         cell = point_cell(x, g.lo, g.inv_cell, g.nx, g.ny, g.nz)
         return loop(-1, x, cell, FLUID_REGION, FLUID_REGION + 1, acc, d, g.pos, g.cell_start, g.nx, g.ny, g.nz)
 
@@ -344,9 +406,15 @@ def make_creation_kernel(source: Scheme):
         offset: int,
     ):
         k = wp.tid() + offset
-        sums = flux_sums(wp.vec3(points[k]), other)
+        n = normals[k]
+        axis = int(0)
+        if wp.abs(n[1]) > 0.5:
+            axis = 1
+        elif wp.abs(n[2]) > 0.5:
+            axis = 2
+        sums = flux_sums(wp.vec3(points[k]), axis, other)
         flux = float(0.0)
-        if sums.wet != 0 and sums.vw > 0.0:
+        if (sums.wet != 0 or sums.sides == bracketed) and sums.vw > 0.0:
             flux = wp.dot(sums.mvw, wp.vec3(normals[k])) / sums.vw  # rho u.n [kg/m^2/s], Shepard-normalised
         held = wp.max(ledger[k] + wp.float64(flux) * face_area * dt[0], wp.float64(0.0))
         if held >= wp.float64(particle_mass) and sums.mw > 0.0:
@@ -385,11 +453,12 @@ class RefinedSolver:
     Parameters
     ----------
     coarse : Scene
-        The whole scene at the coarse spacing: fluid and bodies (its fluid inside the zone is
-        not simulated).
+        The whole scene at the coarse spacing: fluid, bodies, inlets and outlets (its fluid
+        inside the zone is not simulated).
     fine : Scene
         The scene at dp = coarse.dp / :data:`RATIO`, at least over the zone and one fine support
-        around it (fluid outside the zone is dropped, and bodies farther than two fine supports).
+        around it (fluid outside the zone is dropped, bodies farther than two fine supports, and
+        inlets; its outlets are taken).
     zone : Zone
         The refinement box [m].
     physics : Physics
@@ -404,8 +473,9 @@ class RefinedSolver:
     spare_fraction : float
         Free slots of each level for the fluid it creates, as a fraction of its initial fluid
         (and buffer sites) [-]; the slots of removed fluid are reused, so this covers the excess
-        of water that has entered a level over water that has left it. Too few stop the run with
-        the capacity diagnosis.
+        of water that has entered a level over water that has left it. The fine level gets at
+        least enough to fill the zone's part of the domain with water at rest, plus
+        :data:`SPARE_MARGIN`; too few stop the run with the capacity diagnosis.
     """
 
     def __init__(self, coarse: Scene, fine: Scene, zone: Zone, physics: Physics, device: str = "cpu", origin=None, cpu_threads=None, spare_fraction: float = 1.0):
@@ -428,9 +498,14 @@ class RefinedSolver:
         outside_zone = zone.depth_inside(coarse.fluid_positions[:, :d]) <= 0.0
         in_zone = zone.depth_inside(fine.fluid_positions[:, :d]) > 0.0
         reach = 2.0 * support_f
-        self.coarse_scene = _level_scene(coarse, outside_zone, coarse_sites, lambda x: np.ones(len(x), bool))
-        self.fine_scene = _level_scene(fine, in_zone, fine_sites, lambda x: zone.distance_outside(x) < reach)
+        check_inlets(coarse, zone, physics)
+        self.coarse_scene = _level_scene(coarse, outside_zone, coarse_sites, lambda x: np.ones(len(x), bool), True)
+        self.fine_scene = _level_scene(fine, in_zone, fine_sites, lambda x: zone.distance_outside(x) < reach, False)
         spare = [int(np.ceil(spare_fraction * sc.n_fluid)) + 64 for sc in (self.coarse_scene, self.fine_scene)]
+        lo = np.maximum(np.asarray(zone.lo, float), np.asarray(fine.domain_lo[:d], float))
+        hi = np.minimum(np.asarray(zone.hi, float), np.asarray(fine.domain_hi[:d], float))
+        zone_slots = (1.0 + SPARE_MARGIN) * float(np.prod(np.maximum(hi - lo, 0.0))) / fine.dp**d
+        spare[1] = max(spare[1], int(np.ceil(zone_slots)) - self.fine_scene.n_fluid + len(fine_sites) + 64)
         self.coarse = Solver(self.coarse_scene, physics, device, cpu_threads=cpu_threads, spare_slots=spare[0])
         self.fine = Solver(self.fine_scene, physics, device, cpu_threads=cpu_threads, spare_slots=spare[1])
         for level, sites in ((self.coarse, coarse_sites), (self.fine, fine_sites)):  # the sites are the last fluid added
@@ -452,6 +527,10 @@ class RefinedSolver:
         self._box = (wp.vec3d(*lo), wp.vec3d(*hi))
         self.device = self.coarse.device
         self._graph = None
+        self.stop_requested = False
+        self.wall_s = 0.0
+        """Wall time spent stepping [s]."""
+        self._target = self._since = 0.0
 
     @property
     def levels(self):
@@ -482,7 +561,8 @@ class RefinedSolver:
                 continue
             dp = level.scene.dp
             other._loop_positions()
-            level.spawned.zero_()
+            if not level.scene.inlets:  # else the level's inlets have counted this step's slots in it
+                level.spawned.zero_()
             args = [points, normals, ledger, level.dt, wp.float64(dp ** (level.scene.dim - 1)), self._site_mass[k], wp.float64(dp), grid_of(other),
                     level.kind, level.pos, level.vel, level.rho, level.mass, level.pid, level.cells.cell_start, 2 * level.grid.n_cells, level.n,
                     level.spawned, level.next_pid, level.health_count]
@@ -526,7 +606,8 @@ class RefinedSolver:
     def _advance(self):
         """Step both levels until either stops (its t_stop, a full series buffer or a health
         check): on CUDA one captured graph with a device-side while condition, as
-        :meth:`sph.Solver._advance`; on the CPU a loop that reads the flag (host memory)."""
+        :meth:`sph.Solver._advance`; on the CPU a loop that reads the flag (host memory) and
+        ends at a stop request."""
         flag = self.coarse.keep_going
         if self.device.is_cuda:
             if self._graph is None:
@@ -539,20 +620,98 @@ class RefinedSolver:
                 self._graph = capture.graph
             wp.capture_launch(self._graph)
         else:
-            while flag.numpy()[0]:
+            while flag.numpy()[0] and not self.stop_requested:
                 self.step()
 
+    # ------------------------------------------------------------------ running: as sph.Solver
     def run(self, t_end: float) -> None:
-        """Advance both levels to ``t_end`` [s], reading their series and health counters
-        whenever a series buffer is full. Raises :class:`~sph.health.HealthError` as a single
-        solver does."""
+        """Advance both levels to ``t_end`` [s] (:meth:`start` and :meth:`finish` back to
+        back). Raises :class:`~sph.health.HealthError` as a single solver does; returns early
+        after :meth:`request_stop`."""
+        self.start(t_end)
+        while not self.finish():
+            pass
+
+    def start(self, t_end: float) -> None:
+        """Start advancing both levels to ``t_end`` [s] without waiting for the device (as
+        :meth:`sph.Solver.start`, so that :func:`pelton_app.cases.case.drive_many` steps a
+        refined run as any other)."""
         if not np.isfinite(t_end) or t_end < self.time:
             raise ValueError(f"t_end = {t_end} s lies before the current time {self.time} s")
+        self._target = float(t_end)
+        self._since = _time.perf_counter()
         for level in self.levels:
-            level.t_stop.fill_(float(t_end))
-        while self.time < t_end * (1.0 - 1e-12):
-            for level in self.levels:
-                level.keep_going.fill_(1)
-            self._advance()
+            level.t_stop.fill_(self._target)
+        self._launch_segment()
+
+    def finish(self) -> bool:
+        """Read both levels' series and health counters, waiting for their steps, and launch
+        the next steps if ``t_end`` is not reached yet; True once it is (or a stop was
+        requested). Raises :class:`~sph.health.HealthError` as :meth:`sph.Solver.finish`."""
+        try:
             for level in self.levels:
                 level._drain()
+            return not self._launch_segment()
+        finally:
+            now = _time.perf_counter()
+            self.wall_s += now - self._since
+            self._since = now
+
+    def _launch_segment(self) -> bool:
+        if self.time >= self._target * (1.0 - 1e-12) or self.stop_requested:
+            return False
+        for level in self.levels:
+            level.keep_going.fill_(1)
+        self._advance()
+        return True
+
+    def request_stop(self) -> None:
+        """Make :meth:`run` return after the step in progress (as :meth:`sph.Solver.request_stop`)."""
+        self.stop_requested = True
+
+    @property
+    def steps(self) -> int:
+        """Steps taken (both levels take the same)."""
+        return self.coarse.steps
+
+    # ------------------------------------------------------------------ what a case measures
+    # A case measures what happens in the zone (a body's loads, the water on it), at the fine
+    # level's resolution: these read the fine level, so that a case's sample and summary take a
+    # refined run as a uniform one at the fine dp.
+    @property
+    def scheme(self) -> Scheme:
+        return self.fine.scheme
+
+    @property
+    def scene(self) -> Scene:
+        """The fine level's scene."""
+        return self.fine.scene
+
+    @property
+    def kind(self):
+        return self.fine.kind
+
+    def fields(self):
+        """The fine level's fields (its buffer sites are of kind :data:`~sph.kinds.BUFFER`)."""
+        return self.fine.fields()
+
+    def body_loads(self):
+        """The loads on the fine level's bodies (those in the zone and within two fine supports of it)."""
+        return self.fine.body_loads()
+
+    def interpolate(self, points, min_shepard: float = 0.5):
+        """The fine level's fluid interpolated at ``points`` (:meth:`sph.Solver.interpolate`)."""
+        return self.fine.interpolate(points, min_shepard)
+
+    @property
+    def removed(self) -> int:
+        """Fluid particles the fine level removed: those that left the zone and its outlets' water."""
+        return self.fine.removed
+
+    @property
+    def penetration_worst(self) -> int:
+        return self.fine.penetration_worst
+
+    @property
+    def density_excluded(self) -> int:
+        return self.fine.density_excluded
