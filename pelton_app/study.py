@@ -265,7 +265,7 @@ def _values(values, where):
 def _check_settings(module, case, settings):
     """Refuse settings the case's ``run`` does not take (where ``run`` passes ``**options`` on to
     ``prepare``, those ``prepare`` does not take); check physics overrides where it takes them."""
-    from pelton_app.cases import tank
+    from pelton_app.cases import refinement, tank
     from pelton_app.cases.result import VerifyInputError
 
     parameters = dict(inspect.signature(module.run).parameters)
@@ -279,7 +279,7 @@ def _check_settings(module, case, settings):
         top = name.split(".")[0]
         if top in REFUSED_SETTINGS:
             raise StudyInputError(f"setting {name!r} is not allowed in a sweep file: {REFUSED_SETTINGS[top]}")
-        if top not in parameters and not open_ended:
+        if top not in parameters and not open_ended and top != refinement.KEY:  # every case takes a refinement zone
             known = ", ".join(n for n in parameters if n not in REFUSED_SETTINGS)
             raise StudyInputError(f"unknown setting {name!r} for case {case!r}: it takes {known}")
     physics = unflatten(settings).get("physics")

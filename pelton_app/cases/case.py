@@ -168,6 +168,9 @@ class Prepared:
         empty for a case whose ``sample`` reads the solver alone.
     estimate : pelton_app.cost.Estimate or None
         Its size and cost, set by :func:`pelton_app.casefile.prepare`.
+    refinement : pelton_app.cases.refinement.Refinement or None
+        A refinement zone: ``scene`` is then the fine level's, and the run steps a
+        :class:`sph.vres.RefinedSolver` (:mod:`pelton_app.cases.refinement`).
     """
 
     case: str
@@ -180,6 +183,7 @@ class Prepared:
     settings: dict = field(default_factory=dict)
     memory: dict = field(default_factory=dict)
     estimate: Any = None
+    refinement: Any = None
 
 
 def write_instants(t_end: float, output_every: float) -> list:
@@ -425,7 +429,7 @@ def _open(run, device) -> None:
 
     p = run.prepared
     if run.solver is None:
-        run.solver = Solver(p.scene, p.physics, device=device)
+        run.solver = Solver(p.scene, p.physics, device=device) if p.refinement is None else p.refinement.solver(p.scene, p.physics, device)
     run.targets.extend(write_instants(p.t_end, p.output_every)[len(run.series):])
 
 
@@ -497,10 +501,14 @@ def case_plan(module, **arguments) -> Plan:
 
     A case's ``run`` is ``drive(prepare(...), device)`` with its own arguments and defaults
     (:mod:`pelton_app.cases`), so its parameters are bound with their defaults and handed to
-    ``prepare`` by name.
+    ``prepare`` by name. A ``refine`` box among the arguments makes the run a refined one
+    (:func:`pelton_app.cases.refinement.prepare`).
     """
+    from pelton_app.cases import refinement
+
+    box = arguments.pop(refinement.KEY, None)
     if hasattr(module, "plan"):
-        return module.plan(**arguments)
+        return module.plan(**arguments) if box is None else refinement.prepare(module, arguments, box)  # the latter refuses
     signature = inspect.signature(module.run)
     bound = signature.bind(**arguments)
     bound.apply_defaults()
@@ -510,7 +518,7 @@ def case_plan(module, **arguments) -> Plan:
             kwargs.update(value)
         else:
             kwargs[name] = value
-    return Plan([module.prepare(**kwargs)], only_result)
+    return Plan([module.prepare(**kwargs) if box is None else refinement.prepare(module, kwargs, box)], only_result)
 
 
 def run_plans(plans: list, device: str, concurrent: int | None = None, on_finished: Callable | None = None) -> list:

@@ -1,0 +1,73 @@
+"""A case's run with a refinement zone (:mod:`pelton_app.cases.refinement`).
+
+The 2D jet on a plate with the plate and the jet's last 2.3 d in a zone at d/dp = 20, and the
+jet upstream at d/dp = 10, must give the stagnation pressure and the plate force of the uniform
+run at d/dp = 20: the jet crosses the zone's face where it is still uniform (the axis pressure
+there is 0.01 p_s by the free-streamline solution), and the face passes on its mass and
+momentum. Measured (CPU, to tU/L = 24): refined p_s 0.959, force 1.010 of rho Q U0; uniform
+d/dp = 20 0.982 and 1.017; uniform d/dp = 10 0.957 and 1.049. Before the interface points took
+the flux between particles that the jet's slowing down had spread apart (``sph.vres``), the
+refined run read 0.70 and 0.78.
+"""
+
+import pytest
+
+from pelton_app.cases import bucket_rotating, jet_plate, refinement, runner
+from pelton_app.cases.case import case_plan, drive_plan
+from pelton_app.cases.result import VerifyInputError
+from pelton_app.study import StudyInputError, _check_settings
+
+DP = jet_plate.DIAMETER / 20
+T_END = 24.0
+"""tU/L: the window's first 4 L/U0 (tU/L = 20-24)."""
+BOX = [[-1.0, -1.0], [1.0, 2.3 * jet_plate.DIAMETER]]
+"""The zone: the whole width, up to 2.3 d above the plate [m]."""
+
+
+@pytest.fixture(scope="module")
+def jets():
+    refined = drive_plan(case_plan(jet_plate, dp=DP, dim=2, t_end=T_END, refine=BOX), "cpu")
+    uniform = drive_plan(case_plan(jet_plate, dp=DP, dim=2, t_end=T_END), "cpu")
+    return refined, uniform
+
+
+def test_the_refined_jet_gives_the_uniform_fine_stagnation_pressure(jets):
+    """Window-mean p_s within 0.04 of the uniform run's at the zone's dp: 1.5 times the change
+    of the uniform runs from d/dp = 10 to 20 (0.025); measured 0.023."""
+    refined, uniform = jets
+    assert refined.extras["mean_ratio"] == pytest.approx(uniform.extras["mean_ratio"], abs=0.04)
+    assert refined.error < uniform.error + 0.02
+
+
+def test_the_refined_jet_gives_the_plate_force(jets):
+    """Plate force within 2 % of the uniform fine run's (measured 0.7 %): the zone's face passes
+    the jet's momentum flux on."""
+    refined, uniform = jets
+    assert refined.extras["force_ratio"] == pytest.approx(uniform.extras["force_ratio"], abs=0.02)
+
+
+def test_the_result_names_its_levels(jets):
+    refined, _ = jets
+    levels = refined.extras["refine"]
+    assert levels["dp_coarse"] == pytest.approx(2 * DP)
+    assert levels["hi"][1] == pytest.approx(0.46) and levels["fluid_fine"] > levels["fluid_coarse"] > 0
+    assert refined.particles > levels["fluid_fine"] + levels["fluid_coarse"]
+
+
+def test_bad_zones_are_refused():
+    with pytest.raises(VerifyInputError, match="refine must be"):
+        refinement.prepare(jet_plate, {"dp": DP, "dim": 2}, [[0.0, 0.0], [1.0]])
+    with pytest.raises(VerifyInputError, match="body 'plate'.*reaches outside"):
+        refinement.prepare(jet_plate, {"dp": DP, "dim": 2}, [[-0.2, -1.0], [0.2, 0.4]])
+    with pytest.raises(VerifyInputError, match="moves"):
+        refinement.prepare(bucket_rotating, {"dim": 2}, [[-1.0, -1.0], [1.0, 1.0]])
+    with pytest.raises(VerifyInputError, match="sweep of runs"):
+        case_plan(runner, refine=BOX)
+    with pytest.raises(VerifyInputError, match="inlet 0 .* from the refinement zone"):
+        refinement.prepare(jet_plate, {"dp": DP, "dim": 2}, [[-1.0, -1.0], [1.0, 0.6]])
+
+
+def test_a_sweep_may_set_a_zone():
+    _check_settings(jet_plate, "jet-plate", {"refine": BOX, "dp": DP})
+    with pytest.raises(StudyInputError, match="unknown setting"):
+        _check_settings(jet_plate, "jet-plate", {"refinement": BOX})
