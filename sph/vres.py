@@ -45,6 +45,11 @@ same pressure on both sides of the surface.
 
 A scene's inlets feed the coarse level (they must lie a coarse support outside the zone: a
 jet is made coarse and refined where it reaches the zone); its outlets act on both levels.
+
+A zone may move (:attr:`Zone.motion`): its buffer sites and interface points are fixed in
+its frame and carried along, the fluid is tested against the box in that frame, and the flux
+through a face is taken relative to the face's own velocity. Only translations along one
+axis of the lattice are taken for now (:func:`_check_motion` says why).
 """
 
 from __future__ import annotations
@@ -62,7 +67,8 @@ from sph.interpolation import FitData, Grid, grid_of, make_fit
 from sph.kernels import kernel_functions
 from sph.neighbour_loop import FLUID_REGION, make_point_loop, point_cell
 from sph.kinds import BUFFER, FLUID, REMOVED
-from sph.scene import Scene, SceneError
+from sph.bodies import MotionTables, rotate, table_integral, table_value_and_slope
+from sph.scene import Motion, Scene, SceneError
 from sph.scheme import Scheme
 from sph.settings import Physics
 from sph.solver import Solver
@@ -111,11 +117,29 @@ class Zone:
     """A refinement zone: the box [lo, hi] [m] whose fluid is simulated at dp / :data:`RATIO`.
 
     Its faces must lie on the coarse lattice's cell faces (lo + k dp of the scene's lattice
-    origin), so that the fine lattice nests in the coarse one.
+    origin), so that the fine lattice nests in the coarse one. With a ``motion`` (that of the
+    body it holds, e.g. a runner's) the box moves rigidly with it: [lo, hi] is the box at
+    t = 0, and :meth:`in_frame` takes positions back there.
     """
 
     lo: tuple
     hi: tuple
+    motion: Motion | None = None
+
+    def in_frame(self, x, t: float):
+        """Positions x (n, dim) [m] at time t [s] in the zone's frame: where they were at t = 0
+        relative to the box (x itself for a zone that does not move)."""
+        x = np.asarray(x, float)
+        m = self.motion
+        if m is None:
+            return x
+        d = x.shape[1]
+        axis = np.asarray(m.axis, float) / np.linalg.norm(m.axis)
+        centre = np.asarray(m.centre, float) + m.displacement_at(t)
+        r = np.pad(x, ((0, 0), (0, 3 - d))) - centre
+        theta = -float(m.angle_at(t))
+        turned = r * np.cos(theta) + np.cross(axis, r) * np.sin(theta) + np.outer(r @ axis, axis) * (1.0 - np.cos(theta))
+        return (turned + np.asarray(m.centre, float))[:, :d]
 
     def depth_inside(self, x):
         """Distance of points x (n, dim) [m] inside the box to its surface (<= 0 outside) [m]."""
@@ -159,6 +183,27 @@ def _level_scene(scene: Scene, keep_fluid, sites, walls_near, with_inlets: bool)
         level.add_outlet(point[:d], normal[:d])
     level.add_fluid(sites)
     return level
+
+
+def _check_motion(motion: Motion | None, dim: int) -> None:
+    """Refuse a zone motion that the transfer does not follow to the water's mass.
+
+    A zone translating along one axis of the lattice keeps the mass to 1e-6 (still water,
+    ``tests/sph/test_vres.py``). One that turns, or translates obliquely, sweeps its corners
+    through the water: a particle there enters and leaves again within half a cell, is never
+    removed from the coarse level, while the interface points take its flux both ways, and the
+    mass grew by 1.6 % in a quarter turn and by 5e-3 in an oblique translation by half the
+    zone's size (``docs/variable-resolution.md``).
+    """
+    if motion is None:
+        return
+    if np.any(np.asarray(motion.omega, float) != 0.0):
+        raise SceneError("a refinement zone that turns does not keep the water's mass yet (+1.6 % in a quarter turn, "
+                         "docs/variable-resolution.md): give it a translation along one axis")
+    moving = np.flatnonzero(np.any(np.asarray(motion.velocity, float)[:, :dim] != 0.0, axis=0))
+    if len(moving) > 1:
+        raise SceneError("a refinement zone that translates obliquely does not keep the water's mass yet (+5e-3 over half its size, "
+                         "docs/variable-resolution.md): give it a translation along one axis")
 
 
 def check_inlets(scene: Scene, zone: Zone, physics: Physics) -> None:
@@ -286,6 +331,70 @@ def both_going(a: wp.array(dtype=int), b: wp.array(dtype=int)):
 
 
 @wp.struct
+class Frame:
+    """The zone's rigid motion at one instant (:attr:`Zone.motion`): a point x0 of the zone's
+    frame (its position at t = 0) is at centre0 + shift + R(axis, theta) (x0 - centre0), and
+    moves at velocity + omega axis x (x - centre0 - shift)."""
+
+    centre0: wp.vec3d
+    shift: wp.vec3d
+    axis: wp.vec3d
+    theta: wp.float64
+    omega: wp.float64
+    velocity: wp.vec3d
+
+
+@wp.func
+def zone_frame(t: wp.float64, times: wp.array(dtype=wp.float64), values: wp.array(dtype=wp.float64), cumulative: wp.array(dtype=wp.float64),
+               start: wp.array(dtype=int), count: wp.array(dtype=int), centre: wp.array(dtype=wp.vec3d), axis: wp.array(dtype=wp.vec3d)):
+    """The :class:`Frame` at time t [s] from the zone's motion tables (:class:`sph.bodies.MotionTables` of the zone alone)."""
+    n = count[0]
+    s0 = start[0]
+    f = Frame()
+    f.centre0 = centre[0]
+    f.axis = axis[0]
+    f.theta = table_integral(times, values, cumulative, s0, n, t)
+    f.shift = wp.vec3d(table_integral(times, values, cumulative, s0 + n, n, t), table_integral(times, values, cumulative, s0 + 2 * n, n, t),
+                       table_integral(times, values, cumulative, s0 + 3 * n, n, t))
+    omega, alpha = table_value_and_slope(times, values, s0, n, t)
+    vx, ax = table_value_and_slope(times, values, s0 + n, n, t)
+    vy, ay = table_value_and_slope(times, values, s0 + 2 * n, n, t)
+    vz, az = table_value_and_slope(times, values, s0 + 3 * n, n, t)
+    f.omega = omega
+    f.velocity = wp.vec3d(vx, vy, vz)
+    return f
+
+
+@wp.func
+def to_frame(f: Frame, x: wp.vec3d):
+    """Where x [m] was at t = 0, relative to the zone."""
+    return f.centre0 + rotate(x - f.centre0 - f.shift, f.axis, -f.theta)
+
+
+@wp.func
+def from_frame(f: Frame, x0: wp.vec3d):
+    """Where the point x0 [m] of the zone's frame is now."""
+    return f.centre0 + f.shift + rotate(x0 - f.centre0, f.axis, f.theta)
+
+
+@wp.func
+def frame_velocity(f: Frame, x: wp.vec3d):
+    """Velocity of the zone's frame at x [m/s]."""
+    return f.velocity + f.omega * wp.cross(f.axis, x - f.centre0 - f.shift)
+
+
+@wp.kernel
+def move_sites(kind: wp.array(dtype=int), site_frame: wp.array(dtype=wp.vec3d), pos: wp.array(dtype=wp.vec3d), t: wp.array(dtype=wp.float64),
+               times: wp.array(dtype=wp.float64), values: wp.array(dtype=wp.float64), cumulative: wp.array(dtype=wp.float64),
+               start: wp.array(dtype=int), count: wp.array(dtype=int), centre: wp.array(dtype=wp.vec3d), axis: wp.array(dtype=wp.vec3d)):
+    """The buffer sites of a moving zone to where its motion has carried them at t."""
+    i = wp.tid()
+    if kind[i] != BUFFER:
+        return
+    pos[i] = from_frame(zone_frame(t[0], times, values, cumulative, start, count, centre, axis), site_frame[i])
+
+
+@wp.struct
 class FluxSums:
     """The other level's sums at a point on a face of normal axis ``axis``: sum_j m_j W_j
     [kg/m^d], sum_j m_j W_j v_j [kg/m^(d-1)/s] and sum_j V_j W_j [-] over its fluid; whether
@@ -298,6 +407,8 @@ class FluxSums:
     wet: int
     axis: int
     sides: int
+    turn_axis: wp.vec3d
+    turn: wp.float64
 
 
 @functools.lru_cache(maxsize=None)
@@ -339,12 +450,15 @@ def make_creation_kernel(source: Scheme):
         return bits
 
     @wp.func
-    def flux_pair(acc: FluxSums, d: FitData, j: int, image: int, region: int, r_ij: wp.vec3, r2: float):
+    def flux_pair(acc: FluxSums, d: FitData, j: int, image: int, region: int, r_world: wp.vec3, r2: float):
         if d.kind[j] != FLUID:
             return acc
         mw = d.mass[j] * W(wp.sqrt(r2))
-        if wp.max(wp.max(wp.abs(r_ij[0]), wp.abs(r_ij[1])), wp.abs(r_ij[2])) <= half_cell:
-            acc.wet = 1  # the point lies in particle j's cell
+        if wp.max(wp.max(wp.abs(r_world[0]), wp.abs(r_world[1])), wp.abs(r_world[2])) <= half_cell:
+            acc.wet = 1  # the point lies in particle j's cell (the lattice's, which does not turn)
+        r_ij = r_world
+        if acc.turn != wp.float64(0.0):  # the tests along the zone's faces, in its frame
+            r_ij = wp.vec3(rotate(wp.vec3d(r_world), acc.turn_axis, -acc.turn))
         if wp.abs(r_ij[acc.axis]) <= half_cell:  # in the slab of the face: which side along it
             if wp.static(dim == 2):
                 acc.sides = acc.sides | side_bits(r_ij[1 - acc.axis], 1)
@@ -365,7 +479,7 @@ def make_creation_kernel(source: Scheme):
     bracketed = 3 if dim == 2 else 15  # a particle on both sides along every direction of the face
 
     @wp.func
-    def flux_sums(x: wp.vec3, axis: int, g: Grid):
+    def flux_sums(x: wp.vec3, axis: int, frame: Frame, g: Grid):
         d = FitData()
         d.kind = g.kind
         d.vel = g.vel
@@ -378,6 +492,8 @@ def make_creation_kernel(source: Scheme):
         acc.wet = 0
         acc.axis = axis
         acc.sides = 0
+        acc.turn_axis = frame.axis
+        acc.turn = frame.theta
         cell = point_cell(x, g.lo, g.inv_cell, g.nx, g.ny, g.nz)
         return loop(-1, x, cell, FLUID_REGION, FLUID_REGION + 1, acc, d, g.pos, g.cell_start, g.nx, g.ny, g.nz)
 
@@ -403,26 +519,38 @@ def make_creation_kernel(source: Scheme):
         spawned: wp.array(dtype=int),
         next_pid: wp.array(dtype=int),
         health_count: wp.array(dtype=int),
+        t: wp.array(dtype=wp.float64),
+        times: wp.array(dtype=wp.float64),
+        values: wp.array(dtype=wp.float64),
+        cumulative: wp.array(dtype=wp.float64),
+        start: wp.array(dtype=int),
+        count: wp.array(dtype=int),
+        centre: wp.array(dtype=wp.vec3d),
+        turn_axis: wp.array(dtype=wp.vec3d),
         offset: int,
     ):
         k = wp.tid() + offset
-        n = normals[k]
+        n0 = normals[k]  # in the zone's frame: along one of its axes
         axis = int(0)
-        if wp.abs(n[1]) > 0.5:
+        if wp.abs(n0[1]) > 0.5:
             axis = 1
-        elif wp.abs(n[2]) > 0.5:
+        elif wp.abs(n0[2]) > 0.5:
             axis = 2
-        sums = flux_sums(wp.vec3(points[k]), axis, other)
+        frame = zone_frame(t[0], times, values, cumulative, start, count, centre, turn_axis)
+        point = from_frame(frame, points[k])
+        normal = rotate(n0, frame.axis, frame.theta)
+        sums = flux_sums(wp.vec3(point), axis, frame, other)
         flux = float(0.0)
         if (sums.wet != 0 or sums.sides == bracketed) and sums.vw > 0.0:
-            flux = wp.dot(sums.mvw, wp.vec3(normals[k])) / sums.vw  # rho u.n [kg/m^2/s], Shepard-normalised
+            # rho (u - u_face).n [kg/m^2/s], Shepard-normalised: the flux through the moving face
+            flux = (wp.dot(sums.mvw, wp.vec3(normal)) - sums.mw * float(wp.dot(frame_velocity(frame, point), normal))) / sums.vw
         held = wp.max(ledger[k] + wp.float64(flux) * face_area * dt[0], wp.float64(0.0))
         if held >= wp.float64(particle_mass) and sums.mw > 0.0:
             rho_in = sums.mw / sums.vw  # the Shepard-normalised density
             # the mass beyond one particle entered during this step: the particle crossed the
             # surface that much earlier and has moved on by it, which keeps the rows one dp apart
             ahead = wp.min((held - wp.float64(particle_mass)) / (wp.float64(rho_in) * face_area), wp.float64(0.5) * spacing)
-            x = points[k] + (wp.float64(0.5) * spacing + ahead) * normals[k]
+            x = point + (wp.float64(0.5) * spacing + ahead) * normal
             if spawn_fluid(x, sums.mvw / sums.mw, rho_in, particle_mass, kind, pos, vel, rho, mass, pid, cell_start, n_keys, capacity, spawned, next_pid, health_count):
                 held = held - wp.float64(particle_mass)  # else it waits in the ledger
         ledger[k] = held
@@ -432,13 +560,16 @@ def make_creation_kernel(source: Scheme):
 
 @wp.kernel
 def remove_entering_band(kind: wp.array(dtype=int), pos: wp.array(dtype=wp.vec3d), lo: wp.vec3d, hi: wp.vec3d, depth: wp.float64,
-                         inside: int, removed: wp.array(dtype=int)):
+                         inside: int, removed: wp.array(dtype=int), t: wp.array(dtype=wp.float64),
+                         times: wp.array(dtype=wp.float64), values: wp.array(dtype=wp.float64), cumulative: wp.array(dtype=wp.float64),
+                         start: wp.array(dtype=int), count: wp.array(dtype=int), centre: wp.array(dtype=wp.vec3d), axis: wp.array(dtype=wp.vec3d)):
     """Fluid more than ``depth`` [m] into its level's buffer band leaves the level: into the
-    zone's box for the coarse level (``inside`` 1), out of it for the fine level (0)."""
+    zone's box for the coarse level (``inside`` 1), out of it for the fine level (0); the box
+    where the zone's motion has carried it at t."""
     i = wp.tid()
     if kind[i] != FLUID:
         return
-    x = pos[i]
+    x = to_frame(zone_frame(t[0], times, values, cumulative, start, count, centre, axis), pos[i])
     into = wp.min(wp.min(wp.min(x[0] - lo[0], hi[0] - x[0]), wp.min(x[1] - lo[1], hi[1] - x[1])), wp.min(x[2] - lo[2], hi[2] - x[2]))
     if inside == 0:
         into = -into
@@ -486,6 +617,7 @@ class RefinedSolver:
             raise SceneError(f"the refinement zone needs {d} coordinates in lo and hi with hi > lo (got {zone.lo}, {zone.hi})")
         if physics.integrator != "symplectic":
             raise SceneError("a refined scene steps with the symplectic integrator only")
+        _check_motion(zone.motion, d)
         origin = np.asarray(coarse.domain_lo[:d] if origin is None else origin, float)
         faces = (np.concatenate([zone.lo, zone.hi]) - np.tile(origin, 2)) / coarse.dp
         if not np.allclose(faces, np.round(faces), atol=1e-6):
@@ -526,6 +658,14 @@ class RefinedSolver:
         hi = np.pad(np.asarray(zone.hi, float), (0, 3 - d), constant_values=1e30)
         self._box = (wp.vec3d(*lo), wp.vec3d(*hi))
         self.device = self.coarse.device
+        tables = MotionTables([zone], dev)  # the zone's motion (none: it stays where it is)
+        self._motion = [tables.times, tables.values, tables.cumulative, tables.start, tables.count, tables.centre, tables.axis]
+        self._site_frame = []
+        if zone.motion is not None:  # each site's place in the zone's frame, sorted with the particles
+            for level in self.levels:
+                frame = wp.clone(level.pos)
+                level._sorted.append(frame)
+                self._site_frame.append(frame)
         self._graph = None
         self.stop_requested = False
         self.wall_s = 0.0
@@ -555,7 +695,7 @@ class RefinedSolver:
         lo, hi = self._box
         for k, (level, other, inside) in enumerate(((self.coarse, self.fine, 1), (self.fine, self.coarse, 0))):
             depth = wp.float64(TRANSFER_DEPTH * level.scene.dp)
-            level._launch(remove_entering_band, [level.kind, level.pos, lo, hi, depth, inside, level.cells.removed])
+            level._launch(remove_entering_band, [level.kind, level.pos, lo, hi, depth, inside, level.cells.removed, level.t, *self._motion])
             points, normals, ledger = self._interfaces[k]
             if points.shape[0] == 0:
                 continue
@@ -565,12 +705,12 @@ class RefinedSolver:
                 level.spawned.zero_()
             args = [points, normals, ledger, level.dt, wp.float64(dp ** (level.scene.dim - 1)), self._site_mass[k], wp.float64(dp), grid_of(other),
                     level.kind, level.pos, level.vel, level.rho, level.mass, level.pid, level.cells.cell_start, 2 * level.grid.n_cells, level.n,
-                    level.spawned, level.next_pid, level.health_count]
+                    level.spawned, level.next_pid, level.health_count, level.t, *self._motion]
             wp.launch(self._create[k], points.shape[0], inputs=[*args, 0], device=level.device)
 
     def owned_mass(self) -> float:
         """Mass of the water [kg] (per metre in 2D): each level's fluid in its own region, the
-        coarse outside the zone and the fine inside it, with a particle within half a spacing of
+        coarse outside the zone and the fine inside it (where the zone is now), with a particle within half a spacing of
         the zone's surface counted by the part of its cell on its own side (the interface point
         beside it takes the flux of its cell as it crosses), and what the interface points
         hold. Conserved up to the error of the interpolated flux and the fluid removed at the
@@ -579,7 +719,7 @@ class RefinedSolver:
         for level, sign in ((self.coarse, -1.0), (self.fine, 1.0)):
             f = level.fields()
             fluid = f.kind == int(FLUID)
-            x = f.position[fluid, : level.scene.dim]
+            x = self.zone.in_frame(f.position[fluid, : level.scene.dim], self.time)
             depth = sign * np.where(self.zone.depth_inside(x) > 0.0, self.zone.depth_inside(x), -self.zone.distance_outside(x))
             share = np.clip(0.5 + depth / level.scene.dp, 0.0, 1.0)
             total += float(np.sum(f.mass[fluid] * share))
@@ -589,6 +729,8 @@ class RefinedSolver:
         """One symplectic step of both levels: sort both, fill the buffers, rates and the
         stable step of each, the common step, then each level's predictor, corrector and
         bookkeeping, and the transfer of fluid that entered a buffer band."""
+        for level, frame in zip(self.levels, self._site_frame):  # a moving zone's sites where it has carried them
+            level._launch(move_sites, [level.kind, frame, level.pos, level.t, *self._motion])
         for level in self.levels:
             level._sort()
         self._fill_buffers()

@@ -9,7 +9,8 @@ error of the uniform fine run, no drift and no particle lost. Bad set-ups are re
 import numpy as np
 import pytest
 
-from sph import ArtificialViscosity, Physics, Scene, SceneError, Solver
+from sph import ArtificialViscosity, Motion, Physics, Scene, SceneError, Solver
+from sph.kinds import BUFFER
 from sph.vres import RefinedSolver, Zone
 from tests.sph.scenes import hydrostatic_scene, lattice
 
@@ -149,3 +150,55 @@ def test_a_stream_through_a_zone_gets_no_spurious_velocity(stream):
         for f in fields:
             v = f.velocity[f.kind == -1, :2]
             assert np.abs(v - [U, 0.0]).max() < 1.0e-4 * U
+
+
+# A zone moving through still water: a block 1.6 x 0.4 m at rest, no gravity, and a zone
+# 0.4 m long spanning its height that translates along x at U_ZONE for 0.8 s (0.4 m, its own
+# length). The water must stay at rest and whole while the zone's leading face takes it in
+# and its trailing face lets it out.
+U_ZONE = 0.5
+
+
+def _still(dp):
+    scene = Scene(dim=2, dp=dp, domain_lo=(-0.2, -0.2), domain_hi=(1.8, 0.6))
+    scene.add_fluid(lattice((0.0, 0.0), (1.6, 0.4), dp))
+    return scene
+
+
+@pytest.fixture(scope="module")
+def sweep():
+    zone = Zone((0.2, -0.1), (0.6, 0.5), motion=Motion.translation((U_ZONE, 0.0, 0.0)))
+    refined = RefinedSolver(_still(DP), _still(DP / 2), zone, Physics(c0=10.0 * U_ZONE, gravity=(0.0, 0.0, 0.0)), cpu_threads=2)
+    mass0 = refined.owned_mass()
+    start = refined.fine.fields()
+    samples = [start.position[start.kind == int(BUFFER), 0]]
+    for t in (0.4, 0.8):
+        refined.run(t)
+        samples.append((refined.owned_mass(), refined.coarse.fields(), refined.fine.fields()))
+    return mass0, samples
+
+
+def test_a_moving_zone_keeps_the_water_whole_and_at_rest(sweep):
+    """Mass within 1e-5 of the start (measured 5e-7); every particle's speed below 1e-4 U_zone
+    (measured 1e-5); the zone holds rho0 L H of fine water wherever it is, 1600 particles, to
+    one row of 40: the leading face makes a row and the trailing one removes one every dp / U,
+    not in the same step."""
+    mass0, samples = sweep
+    for mass, coarse, fine in samples[1:]:
+        assert abs(mass / mass0 - 1.0) < 1.0e-5
+        for f in (coarse, fine):
+            assert np.linalg.norm(f.velocity[f.kind == -1], axis=1).max() < 1.0e-4 * U_ZONE
+        assert abs(np.sum(fine.kind == -1) - 1600) <= 40
+    sites = samples[-1][2].position[samples[-1][2].kind == int(BUFFER), 0]
+    moved = 0.8 * U_ZONE  # the sites are placed at the start of each step: one step behind
+    assert sites.min() - samples[0].min() == pytest.approx(moved, abs=1e-3) and sites.max() - samples[0].max() == pytest.approx(moved, abs=1e-3)
+
+
+def test_zone_motions_that_lose_mass_are_refused():
+    physics = Physics(c0=5.0, gravity=(0.0, 0.0, 0.0))
+    turning = Zone((0.2, -0.1), (0.6, 0.5), motion=Motion.rotation(1.0, centre=(0.4, 0.2, 0.0)))
+    with pytest.raises(SceneError, match="turns"):
+        RefinedSolver(_still(DP), _still(DP / 2), turning, physics)
+    oblique = Zone((0.2, -0.1), (0.6, 0.5), motion=Motion.translation((0.4, 0.3, 0.0)))
+    with pytest.raises(SceneError, match="obliquely"):
+        RefinedSolver(_still(DP), _still(DP / 2), oblique, physics)
