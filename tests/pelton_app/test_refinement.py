@@ -3,7 +3,7 @@
 The 2D jet on a plate with the plate and the jet's last 2.3 d in a zone at d/dp = 20, and the
 jet upstream at d/dp = 10, must give the stagnation pressure and the plate force of the uniform
 run at d/dp = 20: the jet crosses the zone's face where it is still uniform (the axis pressure
-there is 0.01 p_s by the free-streamline solution), and the face passes on its mass and
+there is below 0.02 p_s by the free-streamline solution), and the face passes on its mass and
 momentum. Measured (CPU, to tU/L = 24): refined p_s 0.959, force 1.010 of rho Q U0; uniform
 d/dp = 20 0.982 and 1.017; uniform d/dp = 10 0.957 and 1.049. Before the interface points took
 the flux between particles that the jet's slowing down had spread apart (``sph.vres``), the
