@@ -825,6 +825,11 @@ class RefinedSolver:
         return self.fine.scheme
 
     @property
+    def physics(self) -> Physics:
+        """The physics of both levels."""
+        return self.fine.physics
+
+    @property
     def scene(self) -> Scene:
         """The fine level's scene."""
         return self.fine.scene

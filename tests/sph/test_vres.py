@@ -202,3 +202,15 @@ def test_zone_motions_that_lose_mass_are_refused():
     oblique = Zone((0.2, -0.1), (0.6, 0.5), motion=Motion.translation((0.4, 0.3, 0.0)))
     with pytest.raises(SceneError, match="obliquely"):
         RefinedSolver(_still(DP), _still(DP / 2), oblique, physics)
+
+
+def test_a_refined_run_offers_what_a_case_reads(runs):
+    """What the cases' samples and summaries read of a solver (``pelton_app.cases``), read on
+    the fine level: a refined run goes wherever a uniform one does."""
+    refined, _ = runs
+    assert refined.physics is refined.fine.physics and refined.scheme is refined.fine.scheme
+    assert refined.fields().position.shape == refined.fine.fields().position.shape
+    assert len(refined.body_loads().time) == len(refined.fine.body_loads().time)
+    for name in ("time", "steps", "wall_s", "removed", "penetration_worst", "density_excluded", "stop_requested"):
+        assert getattr(refined, name) is not None
+    assert refined.interpolate(np.array([[0.2, 0.1]])).pressure.shape == (1,)
