@@ -344,22 +344,43 @@ class Frame:
     velocity: wp.vec3d
 
 
+@wp.struct
+class ZoneMotion:
+    """The zone's motion tables on the device (:class:`sph.bodies.MotionTables` of the zone alone)."""
+
+    times: wp.array(dtype=wp.float64)
+    values: wp.array(dtype=wp.float64)
+    cumulative: wp.array(dtype=wp.float64)
+    start: wp.array(dtype=int)
+    count: wp.array(dtype=int)
+    centre: wp.array(dtype=wp.vec3d)
+    axis: wp.array(dtype=wp.vec3d)
+
+
+def zone_motion(zone: "Zone", device) -> ZoneMotion:
+    """The :class:`ZoneMotion` of ``zone`` (no motion: it stays where it is)."""
+    tables = MotionTables([zone], device)
+    m = ZoneMotion()
+    m.times, m.values, m.cumulative, m.start, m.count, m.centre, m.axis = (
+        tables.times, tables.values, tables.cumulative, tables.start, tables.count, tables.centre, tables.axis)
+    return m
+
+
 @wp.func
-def zone_frame(t: wp.float64, times: wp.array(dtype=wp.float64), values: wp.array(dtype=wp.float64), cumulative: wp.array(dtype=wp.float64),
-               start: wp.array(dtype=int), count: wp.array(dtype=int), centre: wp.array(dtype=wp.vec3d), axis: wp.array(dtype=wp.vec3d)):
-    """The :class:`Frame` at time t [s] from the zone's motion tables (:class:`sph.bodies.MotionTables` of the zone alone)."""
-    n = count[0]
-    s0 = start[0]
+def zone_frame(t: wp.float64, m: ZoneMotion):
+    """The :class:`Frame` of the zone at time t [s]."""
+    n = m.count[0]
+    s0 = m.start[0]
     f = Frame()
-    f.centre0 = centre[0]
-    f.axis = axis[0]
-    f.theta = table_integral(times, values, cumulative, s0, n, t)
-    f.shift = wp.vec3d(table_integral(times, values, cumulative, s0 + n, n, t), table_integral(times, values, cumulative, s0 + 2 * n, n, t),
-                       table_integral(times, values, cumulative, s0 + 3 * n, n, t))
-    omega, alpha = table_value_and_slope(times, values, s0, n, t)
-    vx, ax = table_value_and_slope(times, values, s0 + n, n, t)
-    vy, ay = table_value_and_slope(times, values, s0 + 2 * n, n, t)
-    vz, az = table_value_and_slope(times, values, s0 + 3 * n, n, t)
+    f.centre0 = m.centre[0]
+    f.axis = m.axis[0]
+    f.theta = table_integral(m.times, m.values, m.cumulative, s0, n, t)
+    f.shift = wp.vec3d(table_integral(m.times, m.values, m.cumulative, s0 + n, n, t), table_integral(m.times, m.values, m.cumulative, s0 + 2 * n, n, t),
+                       table_integral(m.times, m.values, m.cumulative, s0 + 3 * n, n, t))
+    omega, alpha = table_value_and_slope(m.times, m.values, s0, n, t)
+    vx, ax = table_value_and_slope(m.times, m.values, s0 + n, n, t)
+    vy, ay = table_value_and_slope(m.times, m.values, s0 + 2 * n, n, t)
+    vz, az = table_value_and_slope(m.times, m.values, s0 + 3 * n, n, t)
     f.omega = omega
     f.velocity = wp.vec3d(vx, vy, vz)
     return f
@@ -384,14 +405,12 @@ def frame_velocity(f: Frame, x: wp.vec3d):
 
 
 @wp.kernel
-def move_sites(kind: wp.array(dtype=int), site_frame: wp.array(dtype=wp.vec3d), pos: wp.array(dtype=wp.vec3d), t: wp.array(dtype=wp.float64),
-               times: wp.array(dtype=wp.float64), values: wp.array(dtype=wp.float64), cumulative: wp.array(dtype=wp.float64),
-               start: wp.array(dtype=int), count: wp.array(dtype=int), centre: wp.array(dtype=wp.vec3d), axis: wp.array(dtype=wp.vec3d)):
+def move_sites(kind: wp.array(dtype=int), site_frame: wp.array(dtype=wp.vec3d), pos: wp.array(dtype=wp.vec3d), t: wp.array(dtype=wp.float64), motion: ZoneMotion):
     """The buffer sites of a moving zone to where its motion has carried them at t."""
     i = wp.tid()
     if kind[i] != BUFFER:
         return
-    pos[i] = from_frame(zone_frame(t[0], times, values, cumulative, start, count, centre, axis), site_frame[i])
+    pos[i] = from_frame(zone_frame(t[0], motion), site_frame[i])
 
 
 @wp.struct
@@ -520,13 +539,7 @@ def make_creation_kernel(source: Scheme):
         next_pid: wp.array(dtype=int),
         health_count: wp.array(dtype=int),
         t: wp.array(dtype=wp.float64),
-        times: wp.array(dtype=wp.float64),
-        values: wp.array(dtype=wp.float64),
-        cumulative: wp.array(dtype=wp.float64),
-        start: wp.array(dtype=int),
-        count: wp.array(dtype=int),
-        centre: wp.array(dtype=wp.vec3d),
-        turn_axis: wp.array(dtype=wp.vec3d),
+        motion: ZoneMotion,
         offset: int,
     ):
         k = wp.tid() + offset
@@ -536,7 +549,7 @@ def make_creation_kernel(source: Scheme):
             axis = 1
         elif wp.abs(n0[2]) > 0.5:
             axis = 2
-        frame = zone_frame(t[0], times, values, cumulative, start, count, centre, turn_axis)
+        frame = zone_frame(t[0], motion)
         point = from_frame(frame, points[k])
         normal = rotate(n0, frame.axis, frame.theta)
         sums = flux_sums(wp.vec3(point), axis, frame, other)
@@ -560,16 +573,14 @@ def make_creation_kernel(source: Scheme):
 
 @wp.kernel
 def remove_entering_band(kind: wp.array(dtype=int), pos: wp.array(dtype=wp.vec3d), lo: wp.vec3d, hi: wp.vec3d, depth: wp.float64,
-                         inside: int, removed: wp.array(dtype=int), t: wp.array(dtype=wp.float64),
-                         times: wp.array(dtype=wp.float64), values: wp.array(dtype=wp.float64), cumulative: wp.array(dtype=wp.float64),
-                         start: wp.array(dtype=int), count: wp.array(dtype=int), centre: wp.array(dtype=wp.vec3d), axis: wp.array(dtype=wp.vec3d)):
+                         inside: int, removed: wp.array(dtype=int), t: wp.array(dtype=wp.float64), motion: ZoneMotion):
     """Fluid more than ``depth`` [m] into its level's buffer band leaves the level: into the
     zone's box for the coarse level (``inside`` 1), out of it for the fine level (0); the box
     where the zone's motion has carried it at t."""
     i = wp.tid()
     if kind[i] != FLUID:
         return
-    x = to_frame(zone_frame(t[0], times, values, cumulative, start, count, centre, axis), pos[i])
+    x = to_frame(zone_frame(t[0], motion), pos[i])
     into = wp.min(wp.min(wp.min(x[0] - lo[0], hi[0] - x[0]), wp.min(x[1] - lo[1], hi[1] - x[1])), wp.min(x[2] - lo[2], hi[2] - x[2]))
     if inside == 0:
         into = -into
@@ -658,8 +669,7 @@ class RefinedSolver:
         hi = np.pad(np.asarray(zone.hi, float), (0, 3 - d), constant_values=1e30)
         self._box = (wp.vec3d(*lo), wp.vec3d(*hi))
         self.device = self.coarse.device
-        tables = MotionTables([zone], dev)  # the zone's motion (none: it stays where it is)
-        self._motion = [tables.times, tables.values, tables.cumulative, tables.start, tables.count, tables.centre, tables.axis]
+        self._motion = zone_motion(zone, dev)
         self._site_frame = []
         if zone.motion is not None:  # each site's place in the zone's frame, sorted with the particles
             for level in self.levels:
@@ -695,7 +705,7 @@ class RefinedSolver:
         lo, hi = self._box
         for k, (level, other, inside) in enumerate(((self.coarse, self.fine, 1), (self.fine, self.coarse, 0))):
             depth = wp.float64(TRANSFER_DEPTH * level.scene.dp)
-            level._launch(remove_entering_band, [level.kind, level.pos, lo, hi, depth, inside, level.cells.removed, level.t, *self._motion])
+            level._launch(remove_entering_band, [level.kind, level.pos, lo, hi, depth, inside, level.cells.removed, level.t, self._motion])
             points, normals, ledger = self._interfaces[k]
             if points.shape[0] == 0:
                 continue
@@ -705,7 +715,7 @@ class RefinedSolver:
                 level.spawned.zero_()
             args = [points, normals, ledger, level.dt, wp.float64(dp ** (level.scene.dim - 1)), self._site_mass[k], wp.float64(dp), grid_of(other),
                     level.kind, level.pos, level.vel, level.rho, level.mass, level.pid, level.cells.cell_start, 2 * level.grid.n_cells, level.n,
-                    level.spawned, level.next_pid, level.health_count, level.t, *self._motion]
+                    level.spawned, level.next_pid, level.health_count, level.t, self._motion]
             wp.launch(self._create[k], points.shape[0], inputs=[*args, 0], device=level.device)
 
     def owned_mass(self) -> float:
@@ -730,7 +740,7 @@ class RefinedSolver:
         stable step of each, the common step, then each level's predictor, corrector and
         bookkeeping, and the transfer of fluid that entered a buffer band."""
         for level, frame in zip(self.levels, self._site_frame):  # a moving zone's sites where it has carried them
-            level._launch(move_sites, [level.kind, frame, level.pos, level.t, *self._motion])
+            level._launch(move_sites, [level.kind, frame, level.pos, level.t, self._motion])
         for level in self.levels:
             level._sort()
         self._fill_buffers()
