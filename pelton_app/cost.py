@@ -139,8 +139,10 @@ class Estimate:
 def estimate(prepared, device: str) -> Estimate:
     """The :class:`Estimate` of a prepared run (:class:`pelton_app.cases.case.Prepared`) on
     ``device``: its exact slot count (:meth:`sph.Solver.slots_for`), its particles, its grid's
-    cells and its step floor from its scheme (:func:`steps_floor`). Builds the inlet buffers,
-    not the solver; needs only the engine (NumPy and Warp).
+    cells and its step floor from its scheme (:func:`steps_floor`); for a refined run
+    (:mod:`pelton_app.cases.refinement`) the slots, particles and cells of both levels
+    (:func:`sph.vres.plan_levels`) at the fine level's step. Builds the inlet buffers, not the
+    solver; needs only the engine (NumPy and Warp).
 
     Raises
     ------
@@ -153,8 +155,15 @@ def estimate(prepared, device: str) -> Estimate:
 
     scene = prepared.scene
     scheme = Scheme.from_physics(prepared.physics, scene.dim, scene.dp, False, False, scene.mirror)
-    cells = CellGrid.covering(scene.domain_lo, scene.domain_hi, scheme.cell, scene.dim).n_cells
-    return Estimate(slots=Solver.slots_for(scene, prepared.physics), fluid=int(scene.n_fluid), boundary=int(scene.n_boundary),
+    scenes = [scene]
+    slots = Solver.slots_for(scene, prepared.physics)
+    if getattr(prepared, "refinement", None) is not None:  # two levels: the coarse one outside the zone, the fine one in it
+        from sph.vres import plan_levels
+
+        levels = plan_levels(prepared.refinement.coarse, scene, prepared.refinement.zone, prepared.physics)
+        scenes, slots = [levels.coarse, levels.fine], levels.slots(prepared.physics)
+    cells = sum(CellGrid.covering(sc.domain_lo, sc.domain_hi, scheme.cell * sc.dp / scene.dp, sc.dim).n_cells for sc in scenes)
+    return Estimate(slots=slots, fluid=int(sum(sc.n_fluid for sc in scenes)), boundary=int(sum(sc.n_boundary for sc in scenes)),
                     steps=steps_floor(prepared.t_end, scheme.h, scheme.c0, scheme.cfl), device=device, workers=workers(device),
                     cells=int(cells), bodies=len(scene.bodies), moving=any(b.motion is not None for b in scene.bodies))
 

@@ -107,9 +107,8 @@ Until then the other level's interface point beside it lies in its cell and take
 
 
 SPARE_MARGIN = 0.1
-"""Slots of the fine level beyond those of its zone filled with water at rest, as a fraction
-of them [-]: for water compressed at the impact of a jet and water on its way out through the
-buffer band."""
+"""Slots of the fine level beyond the water it can come to hold, as a fraction of them [-]:
+for water compressed at the impact of a jet and water on its way out through the buffer band."""
 
 
 @dataclass(frozen=True)
@@ -589,6 +588,61 @@ def remove_entering_band(kind: wp.array(dtype=int), pos: wp.array(dtype=wp.vec3d
         wp.atomic_add(removed, 0, 1)
 
 
+@dataclass(frozen=True)
+class Levels:
+    """The two levels' scenes of a refined run, before their solvers exist: ``coarse`` and
+    ``fine`` (with their buffer sites as their last fluid), the ``sites`` of each (n, dim) [m],
+    the ``spare`` particle slots of each for the fluid it creates, and the ``origin`` of the
+    lattices [m]."""
+
+    coarse: Scene
+    fine: Scene
+    sites: tuple
+    spare: tuple
+    origin: np.ndarray
+
+    def slots(self, physics: Physics) -> int:
+        """Particle slots of both levels' solvers together [-] (:meth:`sph.Solver.slots_for` and the spare)."""
+        return sum(Solver.slots_for(scene, physics) + extra for scene, extra in zip((self.coarse, self.fine), self.spare))
+
+
+def plan_levels(coarse: Scene, fine: Scene, zone: Zone, physics: Physics, origin=None, spare_fraction: float = 1.0) -> Levels:
+    """The :class:`Levels` of :class:`RefinedSolver` (same arguments), or the
+    :class:`~sph.scene.SceneError` that names what is wrong with them: NumPy only, so that a
+    run's size is known before anything is allocated on a device."""
+    d = coarse.dim
+    if fine.dim != d or not np.isclose(coarse.dp, RATIO * fine.dp, rtol=1e-9):
+        raise SceneError(f"the fine scene must have dp = coarse dp / {RATIO} = {coarse.dp / RATIO:g} m in {d}D (got {fine.dp:g} m in {fine.dim}D)")
+    if len(zone.lo) != d or len(zone.hi) != d or not np.all(np.asarray(zone.hi) > np.asarray(zone.lo)):
+        raise SceneError(f"the refinement zone needs {d} coordinates in lo and hi with hi > lo (got {zone.lo}, {zone.hi})")
+    if physics.integrator != "symplectic":
+        raise SceneError("a refined scene steps with the symplectic integrator only")
+    _check_motion(zone.motion, d)
+    origin = np.asarray(coarse.domain_lo[:d] if origin is None else origin, float)
+    faces = (np.concatenate([zone.lo, zone.hi]) - np.tile(origin, 2)) / coarse.dp
+    if not np.allclose(faces, np.round(faces), atol=1e-6):
+        raise SceneError(f"the refinement zone's faces must lie on the coarse lattice (origin {tuple(origin)} m + k {coarse.dp:g} m)")
+    support_c = 2.0 * physics.h_over_dp * coarse.dp
+    support_f = 2.0 * physics.h_over_dp * fine.dp
+    coarse_sites = _buffer_band(zone, coarse, support_c, True, origin)
+    fine_sites = _buffer_band(zone, fine, support_f, False, origin)
+    outside_zone = zone.depth_inside(coarse.fluid_positions[:, :d]) <= 0.0
+    in_zone = zone.depth_inside(fine.fluid_positions[:, :d]) > 0.0
+    reach = 2.0 * support_f
+    check_inlets(coarse, zone, physics)
+    coarse_scene = _level_scene(coarse, outside_zone, coarse_sites, lambda x: np.ones(len(x), bool), True)
+    fine_scene = _level_scene(fine, in_zone, fine_sites, lambda x: zone.distance_outside(x) < reach, False)
+    spare = [int(np.ceil(spare_fraction * sc.n_fluid)) + 64 for sc in (coarse_scene, fine_scene)]
+    # the fine level may come to hold all the water the inlets make, at RATIO^d fine particles
+    # each, but never more than fills its zone
+    inlet_slots = Solver.slots_for(coarse_scene, physics) - coarse_scene.n_fluid - coarse_scene.n_boundary
+    lo = np.maximum(np.asarray(zone.lo, float), np.asarray(fine.domain_lo[:d], float))
+    hi = np.minimum(np.asarray(zone.hi, float), np.asarray(fine.domain_hi[:d], float))
+    zone_slots = (1.0 + SPARE_MARGIN) * float(np.prod(np.maximum(hi - lo, 0.0))) / fine.dp**d
+    spare[1] = max(spare[1], int(np.ceil(min(zone_slots, (1.0 + SPARE_MARGIN) * RATIO**d * inlet_slots))) + 64)
+    return Levels(coarse_scene, fine_scene, (coarse_sites, fine_sites), tuple(spare), origin)
+
+
 class RefinedSolver:
     """Two resolution levels of one scene, coupled through buffer sites (see the module's notes).
 
@@ -616,39 +670,18 @@ class RefinedSolver:
         Free slots of each level for the fluid it creates, as a fraction of its initial fluid
         (and buffer sites) [-]; the slots of removed fluid are reused, so this covers the excess
         of water that has entered a level over water that has left it. The fine level gets at
-        least enough to fill the zone's part of the domain with water at rest, plus
-        :data:`SPARE_MARGIN`; too few stop the run with the capacity diagnosis.
+        least enough for all the water the inlets make (at RATIO^d fine particles to a coarse
+        one), up to what fills its zone, plus :data:`SPARE_MARGIN`; too few stop the run with
+        the capacity diagnosis.
     """
 
     def __init__(self, coarse: Scene, fine: Scene, zone: Zone, physics: Physics, device: str = "cpu", origin=None, cpu_threads=None, spare_fraction: float = 1.0):
         d = coarse.dim
-        if fine.dim != d or not np.isclose(coarse.dp, RATIO * fine.dp, rtol=1e-9):
-            raise SceneError(f"the fine scene must have dp = coarse dp / {RATIO} = {coarse.dp / RATIO:g} m in {d}D (got {fine.dp:g} m in {fine.dim}D)")
-        if len(zone.lo) != d or len(zone.hi) != d or not np.all(np.asarray(zone.hi) > np.asarray(zone.lo)):
-            raise SceneError(f"the refinement zone needs {d} coordinates in lo and hi with hi > lo (got {zone.lo}, {zone.hi})")
-        if physics.integrator != "symplectic":
-            raise SceneError("a refined scene steps with the symplectic integrator only")
-        _check_motion(zone.motion, d)
-        origin = np.asarray(coarse.domain_lo[:d] if origin is None else origin, float)
-        faces = (np.concatenate([zone.lo, zone.hi]) - np.tile(origin, 2)) / coarse.dp
-        if not np.allclose(faces, np.round(faces), atol=1e-6):
-            raise SceneError(f"the refinement zone's faces must lie on the coarse lattice (origin {tuple(origin)} m + k {coarse.dp:g} m)")
         self.zone = zone
-        support_c = 2.0 * physics.h_over_dp * coarse.dp
-        support_f = 2.0 * physics.h_over_dp * fine.dp
-        coarse_sites = _buffer_band(zone, coarse, support_c, True, origin)
-        fine_sites = _buffer_band(zone, fine, support_f, False, origin)
-        outside_zone = zone.depth_inside(coarse.fluid_positions[:, :d]) <= 0.0
-        in_zone = zone.depth_inside(fine.fluid_positions[:, :d]) > 0.0
-        reach = 2.0 * support_f
-        check_inlets(coarse, zone, physics)
-        self.coarse_scene = _level_scene(coarse, outside_zone, coarse_sites, lambda x: np.ones(len(x), bool), True)
-        self.fine_scene = _level_scene(fine, in_zone, fine_sites, lambda x: zone.distance_outside(x) < reach, False)
-        spare = [int(np.ceil(spare_fraction * sc.n_fluid)) + 64 for sc in (self.coarse_scene, self.fine_scene)]
-        lo = np.maximum(np.asarray(zone.lo, float), np.asarray(fine.domain_lo[:d], float))
-        hi = np.minimum(np.asarray(zone.hi, float), np.asarray(fine.domain_hi[:d], float))
-        zone_slots = (1.0 + SPARE_MARGIN) * float(np.prod(np.maximum(hi - lo, 0.0))) / fine.dp**d
-        spare[1] = max(spare[1], int(np.ceil(zone_slots)) - self.fine_scene.n_fluid + len(fine_sites) + 64)
+        levels = plan_levels(coarse, fine, zone, physics, origin, spare_fraction)
+        self.coarse_scene, self.fine_scene = levels.coarse, levels.fine
+        coarse_sites, fine_sites = levels.sites
+        spare, origin = levels.spare, levels.origin
         self.coarse = Solver(self.coarse_scene, physics, device, cpu_threads=cpu_threads, spare_slots=spare[0])
         self.fine = Solver(self.fine_scene, physics, device, cpu_threads=cpu_threads, spare_slots=spare[1])
         for level, sites in ((self.coarse, coarse_sites), (self.fine, fine_sites)):  # the sites are the last fluid added
