@@ -67,6 +67,28 @@ def _slot_plan(scene: Scene, support: float):
     return layers, buffers, n_initial, n_initial + reserve
 
 
+def advance_while(stepper, flag) -> None:
+    """Call ``stepper.step()`` while the device flag ``flag`` (int array of one) is set: on
+    CUDA as one captured graph with a device-side while condition (``stepper._graph``, captured
+    on the first call after one step that loads every module), so no step waits on the host;
+    on the CPU a loop that reads the flag (host memory) and also ends at
+    ``stepper.stop_requested``. One loop for a :class:`Solver` and for two coupled ones
+    (:class:`sph.vres.RefinedSolver`)."""
+    if stepper.device.is_cuda:
+        if stepper._graph is None:
+            stepper.step()
+            wp.synchronize_stream(wp.get_stream(stepper.device))  # this run's stream only: others may be stepping
+            if flag.numpy()[0] == 0:
+                return
+            with wp.ScopedCapture(stepper.device) as capture:
+                wp.capture_while(flag, stepper.step)
+            stepper._graph = capture.graph
+        wp.capture_launch(stepper._graph)
+    else:
+        while flag.numpy()[0] and not stepper.stop_requested:
+            stepper.step()
+
+
 class Solver:
     """Weakly-compressible SPH solver for one :class:`~sph.scene.Scene`.
 
@@ -225,6 +247,7 @@ class Solver:
         self.wall_interior = wp.array(interior_flags(wall_pos, sc.dp, sc.dim) if bodies else np.zeros(1, np.int32), dtype=int, device=dev)
         if sc.inlets:
             self.inlet_tables = InletTables([i for i, _ in sc.inlets], [s.rho0 * b[2] for b in buffers], [i.layers or self.inlet_layers for i, _ in sc.inlets], sc.dp, dev)
+        self.spawned = None
         if sc.inlets or self.n > self.n_initial:  # fluid created in the free slots: their count this step, the next particle id
             self.spawned = wp.zeros(1, dtype=int, device=dev)
             self.next_pid = wp.array([self.n_initial], dtype=int, device=dev)
@@ -346,11 +369,14 @@ class Solver:
 
     def _exchange_particles(self):
         """Outlets remove fluid beyond their planes; inlets turn buffer particles past their
-        planes into fluid in the free slots behind the live particles."""
+        planes into fluid in the free slots behind the live particles. The count of slots
+        taken this step starts here, for the inlets and for whatever else makes fluid after
+        them in the step (:mod:`sph.vres`)."""
         if self.scene.outlets:
             self._launch(apply_outlets, [self.kind, self.pos, self.outlet_points, self.outlet_normals, len(self.scene.outlets), self.cells.removed])
-        if self.scene.inlets:
+        if self.spawned is not None:
             self.spawned.zero_()
+        if self.scene.inlets:
             self._launch(
                 spawn_from_inlets,
                 [self.kind, self.pos, self.vel, self.rho, self.mass, self.pid, self.cells.cell_start, 2 * self.grid.n_cells, self.n, self.scheme.rho0, *self.inlet_tables.spawn_args(), self.spawned, self.next_pid, self.health_count],
@@ -469,19 +495,7 @@ class Solver:
     def _advance(self):
         """Step until t_stop, a full series buffer or a health stop, without host waits on CUDA."""
         self._prime()
-        if self.device.is_cuda:
-            if self._graph is None:
-                self.step()  # loads every module before capture
-                wp.synchronize_stream(wp.get_stream(self.device))  # this run's stream only: others may be stepping
-                if self.keep_going.numpy()[0] == 0:
-                    return
-                with wp.ScopedCapture(self.device) as capture:
-                    wp.capture_while(self.keep_going, self.step)
-                self._graph = capture.graph
-            wp.capture_launch(self._graph)
-        else:  # capture_while's own CPU loop, which also ends at a stop request
-            while self.keep_going.numpy()[0] and not self.stop_requested:
-                self.step()
+        advance_while(self, self.keep_going)
 
     def _drain(self):
         """Read the series buffer and the health counters (the only host synchronisation)."""

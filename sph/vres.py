@@ -71,7 +71,7 @@ from sph.bodies import MotionTables, rotate, table_integral, table_value_and_slo
 from sph.scene import Motion, Scene, SceneError
 from sph.scheme import Scheme
 from sph.settings import Physics
-from sph.solver import Solver
+from sph.solver import Solver, advance_while
 
 wp.set_module_options({"enable_backward": False})
 
@@ -743,9 +743,7 @@ class RefinedSolver:
             if points.shape[0] == 0:
                 continue
             dp = level.scene.dp
-            other._loop_positions()
-            if not level.scene.inlets:  # else the level's inlets have counted this step's slots in it
-                level.spawned.zero_()
+            other._loop_positions()  # the slots this makes count on from the level's _close_step (its inlets')
             args = [points, normals, ledger, level.dt, wp.float64(dp ** (level.scene.dim - 1)), self._site_mass[k], wp.float64(dp), grid_of(other),
                     level.kind, level.pos, level.vel, level.rho, level.mass, level.pid, level.cells.cell_start, 2 * level.grid.n_cells, level.n,
                     level.spawned, level.next_pid, level.health_count, level.t, self._motion]
@@ -790,23 +788,8 @@ class RefinedSolver:
 
     def _advance(self):
         """Step both levels until either stops (its t_stop, a full series buffer or a health
-        check): on CUDA one captured graph with a device-side while condition, as
-        :meth:`sph.Solver._advance`; on the CPU a loop that reads the flag (host memory) and
-        ends at a stop request."""
-        flag = self.coarse.keep_going
-        if self.device.is_cuda:
-            if self._graph is None:
-                self.step()  # loads every module before capture
-                wp.synchronize_stream(wp.get_stream(self.device))
-                if flag.numpy()[0] == 0:
-                    return
-                with wp.ScopedCapture(self.device) as capture:
-                    wp.capture_while(flag, self.step)
-                self._graph = capture.graph
-            wp.capture_launch(self._graph)
-        else:
-            while flag.numpy()[0] and not self.stop_requested:
-                self.step()
+        check; :func:`sph.solver.advance_while`)."""
+        advance_while(self, self.coarse.keep_going)
 
     # ------------------------------------------------------------------ running: as sph.Solver
     def run(self, t_end: float) -> None:
