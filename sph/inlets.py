@@ -239,7 +239,7 @@ class InletTables:
         return [self.r, self.v, self.start, self.count, self.centre, self.direction, self.ramp]
 
     def spawn_args(self):
-        """Arguments of :func:`spawn_from_inlets` after the scalars."""
+        """Arguments of :func:`spawn_from_inlets` after the free slots and rho0."""
         return [self.centre, self.direction, self.shift, self.mass]
 
 
@@ -291,73 +291,65 @@ def advance_inlets(
     vel[i] = v
 
 
+@wp.struct
+class FreeSlots:
+    """Where new fluid goes: a solver's particle arrays, its free slots (behind the live
+    particles of the last sort: ``cell_start`` of the removed particles' key ``n_keys``, of
+    ``capacity`` slots in all), the slots taken this step (``spawned``), the next particle id
+    and the health counters."""
+
+    kind: wp.array(dtype=int)
+    pos: wp.array(dtype=wp.vec3d)
+    vel: wp.array(dtype=wp.vec3)
+    rho: wp.array(dtype=float)
+    mass: wp.array(dtype=float)
+    pid: wp.array(dtype=int)
+    cell_start: wp.array(dtype=int)
+    n_keys: int
+    capacity: int
+    spawned: wp.array(dtype=int)
+    next_pid: wp.array(dtype=int)
+    health_count: wp.array(dtype=int)
+
+
 @wp.func
-def spawn_fluid(
-    x: wp.vec3d,
-    v: wp.vec3,
-    rho_new: float,
-    m: float,
-    kind: wp.array(dtype=int),
-    pos: wp.array(dtype=wp.vec3d),
-    vel: wp.array(dtype=wp.vec3),
-    rho: wp.array(dtype=float),
-    mass: wp.array(dtype=float),
-    pid: wp.array(dtype=int),
-    cell_start: wp.array(dtype=int),
-    n_keys: int,
-    capacity: int,
-    spawned: wp.array(dtype=int),
-    next_pid: wp.array(dtype=int),
-    health_count: wp.array(dtype=int),
-):
+def spawn_fluid(x: wp.vec3d, v: wp.vec3, rho_new: float, m: float, slots: FreeSlots):
     """A new fluid particle at x [m] with velocity v [m/s], density rho_new [kg/m^3] and mass m
-    [kg] in the next free slot (behind the live particles of the last sort: ``cell_start`` of
-    the removed particles' key ``n_keys``, plus those taken this step, counted in ``spawned``).
-    Returns False, counting :data:`CODE_CAPACITY`, when no slot is left."""
-    slot = cell_start[n_keys] + wp.atomic_add(spawned, 0, 1)
-    if slot >= capacity:
-        wp.atomic_add(health_count, CODE_CAPACITY, 1)
+    [kg] in the next free slot of ``slots``. Returns False, counting :data:`CODE_CAPACITY`, when
+    no slot is left."""
+    slot = slots.cell_start[slots.n_keys] + wp.atomic_add(slots.spawned, 0, 1)
+    if slot >= slots.capacity:
+        wp.atomic_add(slots.health_count, CODE_CAPACITY, 1)
         return False
-    pos[slot] = x
-    vel[slot] = v
-    rho[slot] = rho_new
-    mass[slot] = m
-    kind[slot] = FLUID
-    pid[slot] = wp.atomic_add(next_pid, 0, 1)
+    slots.pos[slot] = x
+    slots.vel[slot] = v
+    slots.rho[slot] = rho_new
+    slots.mass[slot] = m
+    slots.kind[slot] = FLUID
+    slots.pid[slot] = wp.atomic_add(slots.next_pid, 0, 1)
     return True
 
 
 @wp.kernel
 def spawn_from_inlets(
-    kind: wp.array(dtype=int),
-    pos: wp.array(dtype=wp.vec3d),
-    vel: wp.array(dtype=wp.vec3),
-    rho: wp.array(dtype=float),
-    mass: wp.array(dtype=float),
-    pid: wp.array(dtype=int),
-    cell_start: wp.array(dtype=int),
-    n_keys: int,
-    capacity: int,
+    slots: FreeSlots,
     rho0: float,
     centre: wp.array(dtype=wp.vec3d),
     direction: wp.array(dtype=wp.vec3d),
     shift: wp.array(dtype=wp.float64),
     site_mass: wp.array(dtype=float),
-    spawned: wp.array(dtype=int),
-    next_pid: wp.array(dtype=int),
-    health_count: wp.array(dtype=int),
 ):
     """A buffer particle past its plane leaves a new fluid particle in a free slot and steps back."""
     i = wp.tid()
-    k = INLET_FIRST - kind[i]
+    k = INLET_FIRST - slots.kind[i]
     if k < 0 or k >= centre.shape[0]:  # not an inlet's (a resolution level's buffer site)
         return
     d = direction[k]
-    x = pos[i]
+    x = slots.pos[i]
     if wp.dot(x - centre[k], d) <= wp.float64(0.0):
         return
-    if spawn_fluid(x, vel[i], rho0, site_mass[k], kind, pos, vel, rho, mass, pid, cell_start, n_keys, capacity, spawned, next_pid, health_count):
-        pos[i] = x - shift[k] * d
+    if spawn_fluid(x, slots.vel[i], rho0, site_mass[k], slots):
+        slots.pos[i] = x - shift[k] * d
 
 
 @wp.kernel

@@ -24,7 +24,7 @@ from sph.corrections import make_kernel_correction_kernel
 from sph.health import N_CODES, diagnose, interior_flags, make_health_kernel, make_penetration_allowance_kernel, make_penetration_kernel
 from sph.interpolation import PointValues, grid_of, make_interpolation_kernel
 from sph.integrator import REDUCE_CHUNK, advance_clock, make_leapfrog_kernels, make_symplectic_kernels, make_time_step_kernel, reduce_rates
-from sph.inlets import InletTables, advance_inlets, apply_outlets, inlet_buffer, spawn_from_inlets
+from sph.inlets import FreeSlots, InletTables, advance_inlets, apply_outlets, inlet_buffer, spawn_from_inlets
 from sph.interaction import make_eos_kernel, make_interaction_kernel, make_shepard_kernel
 from sph.mirror import make_reflection_kernel, whole_body_loads
 from sph.kinds import FLUID, REMOVED, inlet_kind
@@ -248,6 +248,7 @@ class Solver:
         if sc.inlets:
             self.inlet_tables = InletTables([i for i, _ in sc.inlets], [s.rho0 * b[2] for b in buffers], [i.layers or self.inlet_layers for i, _ in sc.inlets], sc.dp, dev)
         self.spawned = None
+        self._free_slots = None
         if sc.inlets or self.n > self.n_initial:  # fluid created in the free slots: their count this step, the next particle id
             self.spawned = wp.zeros(1, dtype=int, device=dev)
             self.next_pid = wp.array([self.n_initial], dtype=int, device=dev)
@@ -377,10 +378,18 @@ class Solver:
         if self.spawned is not None:
             self.spawned.zero_()
         if self.scene.inlets:
-            self._launch(
-                spawn_from_inlets,
-                [self.kind, self.pos, self.vel, self.rho, self.mass, self.pid, self.cells.cell_start, 2 * self.grid.n_cells, self.n, self.scheme.rho0, *self.inlet_tables.spawn_args(), self.spawned, self.next_pid, self.health_count],
-            )
+            self._launch(spawn_from_inlets, [self.free_slots(), self.scheme.rho0, *self.inlet_tables.spawn_args()])
+
+    def free_slots(self) -> FreeSlots:
+        """Where this solver's new fluid goes (:class:`sph.inlets.FreeSlots`; a solver that
+        makes fluid: one with inlets or spare slots)."""
+        if self._free_slots is None:
+            f = FreeSlots()
+            f.kind, f.pos, f.vel, f.rho, f.mass, f.pid = self.kind, self.pos, self.vel, self.rho, self.mass, self.pid
+            f.cell_start, f.n_keys, f.capacity = self.cells.cell_start, 2 * self.grid.n_cells, self.n
+            f.spawned, f.next_pid, f.health_count = self.spawned, self.next_pid, self.health_count
+            self._free_slots = f
+        return self._free_slots
 
     def _body_loads(self):
         if self.scheme.tracked_bodies:

@@ -62,7 +62,7 @@ import numpy as np
 import warp as wp
 from scipy.spatial import cKDTree
 
-from sph.inlets import spawn_fluid
+from sph.inlets import FreeSlots, spawn_fluid
 from sph.interpolation import FitData, Grid, grid_of, make_fit
 from sph.kernels import kernel_functions
 from sph.neighbour_loop import FLUID_REGION, make_point_loop, point_cell
@@ -525,18 +525,7 @@ def make_creation_kernel(source: Scheme):
         particle_mass: float,
         spacing: wp.float64,
         other: Grid,
-        kind: wp.array(dtype=int),
-        pos: wp.array(dtype=wp.vec3d),
-        vel: wp.array(dtype=wp.vec3),
-        rho: wp.array(dtype=float),
-        mass: wp.array(dtype=float),
-        pid: wp.array(dtype=int),
-        cell_start: wp.array(dtype=int),
-        n_keys: int,
-        capacity: int,
-        spawned: wp.array(dtype=int),
-        next_pid: wp.array(dtype=int),
-        health_count: wp.array(dtype=int),
+        slots: FreeSlots,
         t: wp.array(dtype=wp.float64),
         motion: ZoneMotion,
         offset: int,
@@ -563,7 +552,7 @@ def make_creation_kernel(source: Scheme):
             # surface that much earlier and has moved on by it, which keeps the rows one dp apart
             ahead = wp.min((held - wp.float64(particle_mass)) / (wp.float64(rho_in) * face_area), wp.float64(0.5) * spacing)
             x = point + (wp.float64(0.5) * spacing + ahead) * normal
-            if spawn_fluid(x, sums.mvw / sums.mw, rho_in, particle_mass, kind, pos, vel, rho, mass, pid, cell_start, n_keys, capacity, spawned, next_pid, health_count):
+            if spawn_fluid(x, sums.mvw / sums.mw, rho_in, particle_mass, slots):
                 held = held - wp.float64(particle_mass)  # else it waits in the ledger
         ledger[k] = held
 
@@ -745,8 +734,7 @@ class RefinedSolver:
             dp = level.scene.dp
             other._loop_positions()  # the slots this makes count on from the level's _close_step (its inlets')
             args = [points, normals, ledger, level.dt, wp.float64(dp ** (level.scene.dim - 1)), self._site_mass[k], wp.float64(dp), grid_of(other),
-                    level.kind, level.pos, level.vel, level.rho, level.mass, level.pid, level.cells.cell_start, 2 * level.grid.n_cells, level.n,
-                    level.spawned, level.next_pid, level.health_count, level.t, self._motion]
+                    level.free_slots(), level.t, self._motion]
             wp.launch(self._create[k], points.shape[0], inputs=[*args, 0], device=level.device)
 
     def owned_mass(self) -> float:
