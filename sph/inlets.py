@@ -147,8 +147,11 @@ def volume_flow(profile: Profile, diameter: float, dim: int) -> float:
 def inlet_buffer(inlet: Inlet, dim: int, dp: float, layers: int, mirror=None):
     """Buffer particles of an inlet: (positions (N, 3), radii (N,), site volume [m^dim]).
 
-    The cross-section is sampled on a square lattice of spacing dp centred on the axis; the
-    layers sit at (k + 1/2) dp upstream of the plane. All sites carry the volume
+    The cross-section is sampled on a square lattice of spacing dp, with a site on the axis or
+    offset from it by dp/2 along each lateral direction, whichever has the number of sites
+    whose volume dp^(dim-1) comes nearer the section's area (in 2D the slot exactly, for any
+    whole number of dp across it; with a symmetry plane always the offset one); the layers sit
+    at (k + 1/2) dp upstream of the plane. All sites carry the volume
     dp^dim c, with c = (integral of V dA) / (dp^(dim-1) sum_sites V(r_site)) close to 1, so that
     the delivered mass flow rho0 dp^(dim-1) c sum_sites V equals rho0 integral of V dA exactly:
     the staircase of the disc's edge and the midpoint error of a sheared profile are absorbed.
@@ -163,25 +166,13 @@ def inlet_buffer(inlet: Inlet, dim: int, dp: float, layers: int, mirror=None):
     d = d / np.linalg.norm(d)
     c = np.pad(np.asarray(inlet.centre, float), (0, 3 - len(inlet.centre)))
     radius = 0.5 * inlet.diameter
-    m = int(np.ceil(radius / dp))
-    offsets = (np.arange(-m, m) + 0.5) * dp
-    if dim == 2:
-        if abs(d[2]) > 1e-12:
-            raise InletError("a 2D inlet direction must lie in the x-y plane")
-        lateral = np.array([-d[1], d[0], 0.0])
-        s = offsets[np.abs(offsets) < radius]
-        sites = s[:, None] * lateral[None, :]
-        radii = np.abs(s)
-    else:
-        helper = np.array([1.0, 0.0, 0.0]) if abs(d[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-        e1 = np.cross(d, helper)
-        e1 /= np.linalg.norm(e1)
-        e2 = np.cross(d, e1)
-        a, b = np.meshgrid(offsets, offsets, indexing="ij")
-        rr = np.hypot(a, b).ravel()
-        keep = rr < radius
-        sites = a.ravel()[keep, None] * e1 + b.ravel()[keep, None] * e2
-        radii = rr[keep]
+    if dim == 2 and abs(d[2]) > 1e-12:
+        raise InletError("a 2D inlet direction must lie in the x-y plane")
+    # the lattice with a site on the axis or the one offset by dp/2, whichever covers the
+    # section with the fewer sites' volume to make up (a slot 5 dp wide: 5 sites, not 4)
+    shifts = (0.5,) if mirror is not None else (0.5, 0.0)
+    sites, radii = min((_section_sites(d, radius, dp, dim, shift) for shift in shifts),
+                       key=lambda sr: abs(math.log(max(len(sr[1]), 1) * dp ** (dim - 1) / _section_area(radius, dim))))
     share = 1.0
     if mirror is not None:
         axis, plane = mirror
@@ -202,6 +193,31 @@ def inlet_buffer(inlet: Inlet, dim: int, dp: float, layers: int, mirror=None):
         raise InletError("the inlet profile is zero over every lattice site of the cross-section")
     site_volume = dp * share * volume_flow(inlet.profile, inlet.diameter, dim) / discrete * dp ** (dim - 1)
     return pos.reshape(-1, 3), np.tile(radii, layers), site_volume
+
+
+def _section_area(radius: float, dim: int) -> float:
+    """Area of the inlet's cross-section [m^(dim-1)]: the slot's width in 2D, the disc in 3D."""
+    return 2.0 * radius if dim == 2 else math.pi * radius**2
+
+
+def _section_sites(d, radius: float, dp: float, dim: int, shift: float):
+    """Sites of a square lattice of spacing dp in the cross-section normal to ``d``, at
+    (k + shift) dp from the axis along each lateral direction, inside ``radius``: (offsets
+    (n, 3) [m], radii (n,) [m])."""
+    m = int(np.ceil(radius / dp)) + 1
+    offsets = (np.arange(-m, m + 1) + shift) * dp
+    if dim == 2:
+        lateral = np.array([-d[1], d[0], 0.0])
+        s = offsets[np.abs(offsets) < radius - 1e-9 * dp]
+        return s[:, None] * lateral[None, :], np.abs(s)
+    helper = np.array([1.0, 0.0, 0.0]) if abs(d[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    e1 = np.cross(d, helper)
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(d, e1)
+    a, b = np.meshgrid(offsets, offsets, indexing="ij")
+    rr = np.hypot(a, b).ravel()
+    keep = rr < radius - 1e-9 * dp
+    return a.ravel()[keep, None] * e1 + b.ravel()[keep, None] * e2, rr[keep]
 
 
 class InletTables:

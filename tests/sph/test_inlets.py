@@ -65,3 +65,20 @@ def test_free_jet_keeps_speed_and_area_ten_diameters_downstream(dim):
     assert v[slab, 0].mean() == pytest.approx(speed, rel=0.02)
     assert area == pytest.approx(exact, rel=0.02)
     assert solver.removed > 0, "the outlet removes the jet's head"
+
+
+@pytest.mark.parametrize("dim, across, sites, scale", [(2, 5, 5, 1.0), (2, 4, 4, 1.0), (3, 5, 21, 0.935), (3, 10, 80, 0.982)])
+def test_the_inlet_lattice_covers_the_section_with_the_nearest_number_of_sites(dim, across, sites, scale):
+    # a site on the axis or dp/2 off it, whichever needs the smaller mass scale: a slot 5 dp
+    # wide gets 5 sites of unscaled mass (dp/2 off the axis it would get 4 of 1.25 times)
+    from sph.inlets import inlet_buffer
+
+    dp = 0.02 / across
+    inlet = Inlet(centre=(0.0,) * dim, direction=(1.0,) + (0.0,) * (dim - 1), diameter=0.02, profile=Profile.uniform(1.0))
+    pos, radii, volume = inlet_buffer(inlet, dim, dp, 1)
+    assert len(radii) == sites
+    assert volume / dp**dim == pytest.approx(scale, abs=1e-3)
+    # with a symmetry plane through the axis no site may lie on it: the offset lattice
+    if dim == 3:
+        _, half, _ = inlet_buffer(inlet, dim, dp, 1, mirror=(2, 0.0))
+        assert len(half) == {5: 8, 10: 40}[across]
