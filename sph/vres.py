@@ -415,13 +415,15 @@ def move_sites(kind: wp.array(dtype=int), site_frame: wp.array(dtype=wp.vec3d), 
 @wp.struct
 class FluxSums:
     """The other level's sums at a point on a face of normal axis ``axis``: sum_j m_j W_j
-    [kg/m^d], sum_j m_j W_j v_j [kg/m^(d-1)/s] and sum_j V_j W_j [-] over its fluid; whether
+    [kg/m^d], sum_j m_j W_j v_j [kg/m^(d-1)/s], sum_j V_j W_j with V_j = m_j / rho_j and
+    sum_j V_j^lattice W_j with V_j^lattice = rho0 dp^d / rho_j [-] over its fluid; whether
     the point lies in one of its particles' cells (``wet``); and on which sides along the
     face its particles in the slab of the face lie (``sides``, bits: :func:`make_creation_kernel`)."""
 
     mw: float
     mvw: wp.vec3
     vw: float
+    lattice_vw: float
     wet: int
     axis: int
     sides: int
@@ -434,8 +436,15 @@ def make_creation_kernel(source: Scheme):
     """The kernel that creates a level's fluid where the flow enters it, from the mass flux
     of the level of scheme ``source`` (the other level).
 
-    An interface point takes the flux rho u.n = sum_j m_j W_j (v_j . n) / sum_j V_j W_j of
-    the other level's fluid (its Shepard-normalised momentum density) while it is *wet*: while
+    An interface point takes the flux sum_j m_j W_j (v_j . n) / sum_j V_j W_j of the other
+    level's fluid, its Shepard-normalised momentum density, with V_j = rho0 dp^d / rho_j the
+    volume a particle of the lattice's mass would fill: the volume m_j / rho_j of every
+    particle but an inlet's, whose mass is scaled so that its sites carry the jet's mass flow
+    (:func:`sph.inlets.inlet_buffer`; by 1.25 for a slot 5 spacings wide on 4 sites), and whose
+    sum with m_j / rho_j would read the flux of water of density rho0 over the sites' section
+    instead of the jet's mass flux: a 2D jet 5 coarse spacings wide passed 0.80 of its mass
+    into the zone. The created particle's density is the Shepard mean with m_j / rho_j. It
+    takes the flux while it is *wet*: while
     it lies in the cell of one of that level's particles (within dp/2 of it along every axis),
     or between its particles along the face: particles in the slab of the face (within dp/2
     of it along the normal) and within one spacing on each side of the point, along every
@@ -453,6 +462,7 @@ def make_creation_kernel(source: Scheme):
     """
     W, _ = kernel_functions(source.kernel, source.dim, source.h)
     _, _, _, image_vector, _ = source.mirror
+    lattice_mass = source.rho0 * source.dp**source.dim
     half_cell = 0.5 * source.dp * (1.0 + HALF_CELL_TOL)
     reach = source.dp * (1.0 + HALF_CELL_TOL)
     dim = source.dim
@@ -471,7 +481,8 @@ def make_creation_kernel(source: Scheme):
     def flux_pair(acc: FluxSums, d: FitData, j: int, image: int, region: int, r_world: wp.vec3, r2: float):
         if d.kind[j] != FLUID:
             return acc
-        mw = d.mass[j] * W(wp.sqrt(r2))
+        w = W(wp.sqrt(r2))
+        mw = d.mass[j] * w
         if wp.max(wp.max(wp.abs(r_world[0]), wp.abs(r_world[1])), wp.abs(r_world[2])) <= half_cell:
             acc.wet = 1  # the point lies in particle j's cell (the lattice's, which does not turn)
         r_ij = r_world
@@ -490,6 +501,7 @@ def make_creation_kernel(source: Scheme):
         acc.mw += mw
         acc.mvw += mw * image_vector(d.vel[j], image)
         acc.vw += mw / d.rho[j]
+        acc.lattice_vw += lattice_mass * w / d.rho[j]
         return acc
 
     loop = make_point_loop(source, flux_pair)
@@ -507,6 +519,7 @@ def make_creation_kernel(source: Scheme):
         acc.mw = float(0.0)
         acc.mvw = wp.vec3(0.0)
         acc.vw = float(0.0)
+        acc.lattice_vw = float(0.0)
         acc.wet = 0
         acc.axis = axis
         acc.sides = 0
@@ -544,7 +557,7 @@ def make_creation_kernel(source: Scheme):
         flux = float(0.0)
         if (sums.wet != 0 or sums.sides == bracketed) and sums.vw > 0.0:
             # rho (u - u_face).n [kg/m^2/s], Shepard-normalised: the flux through the moving face
-            flux = (wp.dot(sums.mvw, wp.vec3(normal)) - sums.mw * float(wp.dot(frame_velocity(frame, point), normal))) / sums.vw
+            flux = (wp.dot(sums.mvw, wp.vec3(normal)) - sums.mw * float(wp.dot(frame_velocity(frame, point), normal))) / sums.lattice_vw
         held = wp.max(ledger[k] + wp.float64(flux) * face_area * dt[0], wp.float64(0.0))
         if held >= wp.float64(particle_mass) and sums.mw > 0.0:
             rho_in = sums.mw / sums.vw  # the Shepard-normalised density

@@ -68,6 +68,13 @@ LEAD_IN = 3.0
 reach pushes the water against it and feeds the sheet energy, so that it leaves faster than the
 jet (docs/validation.md). In potential flow in a channel of width b the slowest disturbance
 decays like exp(−π x / b) upstream: 1e-4 at 3 b."""
+FEED = 1.5
+"""Length of the lead-in, from the inlet plane, that is the **feed wall** rather than the vane,
+in jet sizes [-]. The feed wall carries the jet from its inlet; being flat and along the jet,
+with walls that push along their normals and are free-slip for the viscosity, it takes no
+force along the jet, and the vane's force is that of the rest. Keeping it a body of its own
+lets a refinement zone (``refine``) start past the inlet, as it must, and still hold the whole
+body whose force is measured."""
 WIDTH_3D = 5.0
 """Vane width along z in 3D, in jet diameters [-]: room for the sheet to spread."""
 GATE = (0.5, 1.5)
@@ -141,7 +148,8 @@ def vane_scene(dim, dp, vane, speed, duration, h_over_dp, half):
     """The scene: the vane's wall, the jet's inlet at the lead-in's start, outlets past the exit.
 
     The wall continues upstream under the inlet's buffer, so the jet's lowest layer has a full
-    wall support from its first step. In 3D with ``half`` the plane z = 0 is a symmetry plane.
+    wall support from its first step; that part and the lead-in's first :data:`FEED` jet sizes
+    are the body ``feed``, the rest the body ``vane``. In 3D with ``half`` the plane z = 0 is a symmetry plane.
 
     Returns
     -------
@@ -177,7 +185,9 @@ def vane_scene(dim, dp, vane, speed, duration, h_over_dp, half):
         lo.append(0.0 if half else -0.5 * vane.width - margin)
         hi.append(0.5 * vane.width + margin)
     scene = Scene(dim=dim, dp=dp, domain_lo=tuple(lo), domain_hi=tuple(hi), symmetry_axis=2 if (dim == 3 and half) else None)
-    scene.add_body("vane", walls.positions[:, :dim], walls.normals[:, :dim], walls.volumes)
+    feed = (walls.positions[:, 0] < x_inlet + FEED * d) & (walls.positions[:, 1] < 0.0)
+    scene.add_body("feed", walls.positions[feed, :dim], walls.normals[feed, :dim], walls.volumes[feed], track_force=False)
+    scene.add_body("vane", walls.positions[~feed, :dim], walls.normals[~feed, :dim], walls.volumes[~feed])
     centre = [x_inlet, 0.5 * d] + ([0.0] if dim == 3 else [])
     inlet = Inlet(centre=tuple(centre), direction=tuple([1.0, 0.0] + [0.0] * (dim - 2)), diameter=d, profile=Profile.uniform(speed))
     scene.add_inlet(inlet, duration=duration)

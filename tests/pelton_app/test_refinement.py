@@ -8,11 +8,19 @@ momentum. Measured (CPU, to tU/L = 24): refined p_s 0.959, force 1.010 of rho Q 
 d/dp = 20 0.982 and 1.017; uniform d/dp = 10 0.957 and 1.049. Before the interface points took
 the flux between particles that the jet's slowing down had spread apart (``sph.vres``), the
 refined run read 0.70 and 0.78.
+
+The 2D vane turning 90 degrees, the vane in a zone at jet/dp = 10 and the jet's first 1.5
+jet sizes from its inlet at 5, must keep the sheet's speed and force as the vane's film
+criteria ask (issue 22: w2/w1 >= 0.95, the force within 3 % of rho Q V (1 - cos beta)) and pass
+the jet's mass on: measured (CPU) w2/w1 0.979, force 0.979, gate flow 0.983, against the
+uniform run's 1.004, 1.021 and 1.005. Before the interface took the flux over the lattice
+volume of the coarse inlet's heavier particles, and before a slot 5 spacings wide got 5 inlet
+sites instead of 4, the gate saw 0.79 of the flow.
 """
 
 import pytest
 
-from pelton_app.cases import bucket_rotating, jet_plate, refinement, runner
+from pelton_app.cases import bucket_rotating, jet_plate, refinement, runner, vane
 from pelton_app.cases.case import case_plan, drive_plan
 from pelton_app.cases.result import VerifyInputError
 from pelton_app.study import StudyInputError, _check_settings
@@ -52,6 +60,29 @@ def test_the_result_names_its_levels(jets):
     assert levels["dp_coarse"] == pytest.approx(2 * DP)
     assert levels["hi"][1] == pytest.approx(0.46) and levels["fluid_fine"] > levels["fluid_coarse"] > 0
     assert refined.particles > levels["fluid_fine"] + levels["fluid_coarse"]
+
+
+VANE_BOX = [[-1.5 * vane.JET_SIZE, -0.03], [0.08, 0.17]]
+"""The 90-degree vane's zone: all of the vane past its feed wall, to beyond the exit gate [m]."""
+
+
+@pytest.fixture(scope="module")
+def refined_vane():
+    return drive_plan(case_plan(vane, dp=vane.JET_SIZE / 10, dim=2, turning=90.0, refine=VANE_BOX), "cpu")
+
+
+def test_the_refined_vane_keeps_the_sheets_speed_and_force(refined_vane):
+    extras = refined_vane.extras
+    assert extras["w2_over_w1"] >= 0.95
+    assert extras["force_ratio"] == pytest.approx(1.0, abs=0.03)
+    assert extras["outflow_angle_deg"] == pytest.approx(90.0, abs=2.0)
+
+
+def test_the_refined_vane_passes_the_jets_mass_into_the_zone(refined_vane):
+    """The gate sees the jet's flow within 3 % (measured 0.983; the uniform run 1.005): what the
+    coarse jet carries to the zone's face the fine level makes."""
+    assert refined_vane.extras["gate_flow_ratio"] == pytest.approx(1.0, abs=0.03)
+    assert refined_vane.extras["refine"]["fluid_coarse"] > 0
 
 
 def test_bad_zones_are_refused():
