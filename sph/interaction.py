@@ -102,6 +102,7 @@ def make_interaction_kernel(s: Scheme):
     wall_normals = s.wall_normals
     limiter = s.riemann_limiter
     wall_limiter = s.riemann_wall_limiter
+    wall_limiter_tension = s.riemann_wall_limiter_tension
     c0 = s.c0
     rho0 = s.rho0
     weighs = any(g != 0.0 for g in s.gravity)
@@ -177,6 +178,12 @@ def make_interaction_kernel(s: Scheme):
                     du = -2.0 * wp.dot(fluid_past_wall, n_w)
                     scale = 1.0
                     eta = float(wall_limiter)
+                    if wp.static(wall_limiter_tension):  # where the wall's own pressure pushes, the pair's limiter
+                        p_wall = d.p_i
+                        if d.is_fluid:
+                            p_wall = d.press[j]
+                        if p_wall > 0.0:
+                            eta = float(limiter)
             p_j += scale * riemann_dissipation(eta, c0, 0.5 * (d.rho_i + rho_j), du)
             acc.mu_max = wp.max(acc.mu_max, du)
         acc.a += pressure_gradient(m_j, p_i, p_j, d.rho_i, rho_j, grad_p)

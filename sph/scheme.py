@@ -76,6 +76,7 @@ class Scheme:
     riemann_limiter: float = -1.0  # < 0: no Riemann solver; the limiter's eta (1e30 for inf)
     riemann_wall_normal: bool = False  # the walls' Riemann problem along their normals
     riemann_wall_limiter: float = -1.0  # the limiter's eta against walls (1e30 for inf)
+    riemann_wall_limiter_tension: bool = False  # the walls' limiter only where the wall's pressure is <= 0
     smooth_walls: bool = False  # fluid-wall pressure and continuity terms along the wall normals
 
     @property
@@ -131,6 +132,7 @@ class Scheme:
             riemann_limiter=-1.0 if physics.riemann is None else min(physics.riemann.limiter, 1.0e30),
             riemann_wall_normal=physics.riemann is not None and physics.riemann.wall == "normal",
             riemann_wall_limiter=-1.0 if physics.riemann is None else min(physics.riemann.limiter if physics.riemann.wall_limiter is None else physics.riemann.wall_limiter, 1.0e30),
+            riemann_wall_limiter_tension=physics.riemann is not None and physics.riemann.wall_limiter_where == "tension",
             smooth_walls=physics.smooth_walls,
         )
 

@@ -145,17 +145,29 @@ class RiemannSolver:
         rho0, the free sheet of one or two particles) gets no push from an Adami wall, whose
         pressure is extrapolated from that of the water and floored at 0; the closing speed is
         then the wall's only answer to the film's centrifugal load.
+    wall_limiter_where : {"always", "tension"}
+        Where ``wall_limiter`` applies. ``"tension"``: only to pairs whose wall pressure is not
+        positive (an Adami wall's pressure floored at 0: the water at the wall in tension, as a
+        film of one or two particles is), the pair's ``limiter`` elsewhere. Where the water's
+        own pressure carries the wall's load, the unlimited answer to its approach adds a load
+        of order rho c0 u_n, u_n the first layer's approach speed of a smooth flow, of order
+        U dp / L: in a stagnation flow it carried part of the plate's load and the stagnation
+        pressure read 16-39 % low (docs/stability.md). With ``"tension"`` it acts only where
+        the wall's pressure gives nothing.
     """
 
     limiter: float = 3.0
     wall: str = "normal"
     wall_limiter: float | None = None
+    wall_limiter_where: str = "always"
 
     def __post_init__(self):
         _require(isinstance(self.limiter, (int, float)) and not math.isnan(self.limiter) and self.limiter >= 0.0, f"riemann limiter must be a number >= 0 (inf: no limiter) (got {self.limiter!r})")
         _require(self.wall in ("normal", "own"), f"riemann wall must be 'normal' or 'own' (got {self.wall!r})")
         _require(self.wall_limiter is None or (isinstance(self.wall_limiter, (int, float)) and not math.isnan(self.wall_limiter) and self.wall_limiter >= 0.0), f"riemann wall_limiter must be a number >= 0 or None (got {self.wall_limiter!r})")
         _require(self.wall_limiter is None or self.wall == "normal", f"riemann wall_limiter needs wall = 'normal': the 'own' walls take the pair's limiter (got wall = {self.wall!r})")
+        _require(self.wall_limiter_where in ("always", "tension"), f"riemann wall_limiter_where must be 'always' or 'tension' (got {self.wall_limiter_where!r})")
+        _require(self.wall_limiter_where == "always" or self.wall_limiter is not None, "riemann wall_limiter_where = 'tension' needs a wall_limiter: without one the walls take the pair's limiter everywhere")
 
 
 @dataclass(frozen=True)

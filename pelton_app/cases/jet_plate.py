@@ -253,6 +253,33 @@ def penetration_warnings(most, deepest_dp, when_tU_L):
             "the wall is not a hard one under the impact"]
 
 
+def wall_answer_warnings(physics):
+    """Why the walls of ``physics`` (:class:`sph.Physics`) load a stagnation point wrongly, in
+    words (empty if they do not).
+
+    A wall limiter above the pairs' (``riemann.wall_limiter``, with ``wall_limiter_where =
+    "always"``) answers the water closing on the wall with more than the water's pressure. In a
+    stagnation flow the first layer approaches at u_n of order U0 dp / d, and the unlimited
+    answer rho c0 u_n carries part of the plate's load that the water's pressure should: the
+    stagnation pressure read 16-39 % below Bernoulli's with the plate's force right, in all six
+    runs of the stability matrix (c0/U0 5-20, d/dp 10-20; docs/stability.md); with eta_w = 30,
+    rho eta_w u_n^2, it read 0.09-0.13 low at d/dp = 20 and 0.31 at d/dp = 10. Kept to water in
+    tension at the wall (``wall_limiter_where = "tension"``) it read as the limited walls.
+
+    >>> from sph import Physics, RiemannSolver
+    >>> wall_answer_warnings(Physics(c0=400.0, riemann=RiemannSolver(wall_limiter=1e30, wall_limiter_where="tension")))
+    []
+    >>> wall_answer_warnings(Physics(c0=400.0, riemann=RiemannSolver(wall_limiter=1e30)))[0].startswith("the walls answer")
+    True
+    """
+    r = physics.riemann
+    if r is None or r.wall != "normal" or r.wall_limiter is None or r.wall_limiter_where != "always" or r.wall_limiter <= r.limiter:
+        return []
+    return [f"the walls answer the water's approach with the full acoustic pressure (riemann.wall_limiter = {r.wall_limiter:g}): in a stagnation flow "
+            "that carries part of the plate's load, and the stagnation pressure reads low (16-39 % measured); keep it to water in tension "
+            "(wall_limiter_where = 'tension')"]
+
+
 def plate_particles(dim, dp, width, layers):
     """Particles of the plate: ``layers`` layers beneath its top surface at height 0.
 
@@ -483,6 +510,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, alpha=ALPHA, c0_f
         below = series.column("penetrating")
         most_below, deepest = int(below.max(initial=0)), float(series.column("penetration_depth_dp").max(initial=0.0))
         warnings += penetration_warnings(most_below, deepest, float(t[np.argmax(below)]) if len(t) else math.nan)
+        warnings += wall_answer_warnings(scheme)
         r_label = "x/d" if dim == 2 else "r/d"
         averaged = run_window(t_end)
         profile = curve(

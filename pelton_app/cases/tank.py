@@ -302,7 +302,7 @@ def physics_overrides(overrides):
         thesis's scheme), ``true`` (delta = 0.1, Fourtakas form), a number (delta, Fourtakas
         form) or a table ``{delta, form}``; ``riemann`` takes ``false`` (off, the default),
         ``true`` (the limiter of Zhang et al. 2017, eta = 3), a number (eta; ``inf`` for none)
-        or a table ``{limiter, wall, wall_limiter}``; ``shifting`` takes ``false``, ``true`` (the particle
+        or a table ``{limiter, wall, wall_limiter, wall_limiter_where}``; ``shifting`` takes ``false``, ``true`` (the particle
         shifting of Sun et al. 2017) or a table ``{tensile, exponent, surface, bulk}``;
         ``viscosity`` takes a table ``{nu, sps}``, the laminar
         viscosity (:class:`sph.LaminarViscosity`) in place of the case's artificial one (whose

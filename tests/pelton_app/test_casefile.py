@@ -60,7 +60,7 @@ def error_of(text, overrides=()):
         (HYDRO + "[physics]\nviscosity = {nu = -1.0}\n", "physics.viscosity: kinematic viscosity nu must be >= 0"),
         (HYDRO + "[physics]\nshepard_every = -3\n", "physics.shepard_every"),
         (HYDRO + '[physics]\ndensity_diffusion = "yes"\n', "physics.density_diffusion must be false, true, a delta"),
-        (HYDRO + '[physics]\nriemann = "yes"\n', "physics.riemann must be false, true, a limiter or a table {limiter, wall, wall_limiter}"),
+        (HYDRO + '[physics]\nriemann = "yes"\n', "physics.riemann must be false, true, a limiter or a table {limiter, wall, wall_limiter, wall_limiter_where}"),
         (HYDRO + '[physics]\nriemann = {eta = 3.0}\n', "physics.riemann takes the keys limiter"),
         (HYDRO + "[resolution]\ndp = 0.03\n", "resolution.dp: dp = 0.03 m does not divide the water depth (0.4 m)"),
         (HYDRO + "[resolution]\ndp = 0.2\n", "resolution.dp: dp = 0.2 m is too coarse"),

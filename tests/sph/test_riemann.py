@@ -117,12 +117,13 @@ def test_free_rotating_patch_keeps_its_momenta_and_never_gains_energy(limiter):
     assert energies[-1] < energies[0]
 
 
-def _particle_over_wall(riemann, velocity, wall_viscosity=0.0, motion=None):
+def _particle_over_wall(riemann, velocity, wall_viscosity=0.0, motion=None, density=None):
     """dv/dt of one fluid particle 0.6 dp above a flat wall of three rows (normal +y), moving at
-    ``velocity``, the wall's extrapolated state at rest; and the solver."""
+    ``velocity`` (of ``density``, rho0 if None), the wall's state extrapolated from it; and the
+    solver."""
     wall = lattice((-0.1, -3 * DP), (0.1, 0.0), DP)
     scene = Scene(dim=2, dp=DP, domain_lo=(-0.2, -0.2), domain_hi=(0.2, 0.2))
-    scene.add_fluid(np.array([[0.5 * DP, 0.6 * DP]]), np.array([velocity]))
+    scene.add_fluid(np.array([[0.5 * DP, 0.6 * DP]]), np.array([velocity]), densities=None if density is None else np.array([density]))
     scene.add_body("wall", wall, np.tile([0.0, 1.0], (len(wall), 1)), motion=motion)
     physics = Physics(**INVISCID, riemann=riemann, wall_viscosity=wall_viscosity)
     solver = Solver(scene, physics, device="cpu")
@@ -184,3 +185,22 @@ def test_the_wall_limiter_gives_the_full_acoustic_answer_to_water_striking_a_wal
         RiemannSolver(wall_limiter=-1.0)
     with pytest.raises(Exception, match="wall_limiter needs wall = 'normal'"):
         RiemannSolver(wall="own", wall_limiter=math.inf)
+
+
+def test_the_wall_limiter_can_be_kept_to_water_in_tension_at_the_wall():
+    # wall_limiter_where = "tension": the full acoustic answer where the wall's pressure is not
+    # positive (the water at rest, rho0: p = 0), the pair's limiter where it pushes by itself
+    tension = RiemannSolver(wall_limiter=math.inf, wall_limiter_where="tension")
+    striking = (0.0, -0.1)
+    for density, like in ((None, RiemannSolver(wall_limiter=math.inf)), (1001.0, RiemannSolver())):
+        a, solver = _particle_over_wall(tension, striking, density=density)
+        a_like, _ = _particle_over_wall(like, striking, density=density)
+        walls = solver.kind.numpy() == 0
+        assert (solver.press.numpy()[walls].max() > 0.0) == (density is not None)
+        np.testing.assert_allclose(a, a_like, rtol=1e-6, atol=1e-9)
+    full, _ = _particle_over_wall(RiemannSolver(wall_limiter=math.inf), striking, density=1001.0)
+    assert full[1] > 2.0 * a[1] > 0.0  # the limited answer under pressure is far below the full one
+    with pytest.raises(Exception, match="wall_limiter_where must be"):
+        RiemannSolver(wall_limiter=math.inf, wall_limiter_where="sometimes")
+    with pytest.raises(Exception, match="needs a wall_limiter"):
+        RiemannSolver(wall_limiter_where="tension")
