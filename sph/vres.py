@@ -49,7 +49,7 @@ jet is made coarse and refined where it reaches the zone); its outlets act on bo
 A zone may move (:attr:`Zone.motion`): its buffer sites and interface points are fixed in
 its frame and carried along, the fluid is tested against the box in that frame, and the flux
 through a face is taken relative to the face's own velocity. Only translations along one
-axis of the lattice are taken for now (:func:`_check_motion` says why).
+axis of the lattice are taken for now (:func:`check_motion` says why).
 """
 
 from __future__ import annotations
@@ -184,7 +184,7 @@ def _level_scene(scene: Scene, keep_fluid, sites, walls_near, with_inlets: bool)
     return level
 
 
-def _check_motion(motion: Motion | None, dim: int) -> None:
+def check_motion(motion: Motion | None, dim: int) -> None:
     """Refuse a zone motion that the transfer does not follow to the water's mass.
 
     A zone translating along one axis of the lattice keeps the mass to 1e-6 (still water,
@@ -619,7 +619,7 @@ def plan_levels(coarse: Scene, fine: Scene, zone: Zone, physics: Physics, origin
         raise SceneError(f"the refinement zone needs {d} coordinates in lo and hi with hi > lo (got {zone.lo}, {zone.hi})")
     if physics.integrator != "symplectic":
         raise SceneError("a refined scene steps with the symplectic integrator only")
-    _check_motion(zone.motion, d)
+    check_motion(zone.motion, d)
     origin = np.asarray(coarse.domain_lo[:d] if origin is None else origin, float)
     faces = (np.concatenate([zone.lo, zone.hi]) - np.tile(origin, 2)) / coarse.dp
     if not np.allclose(faces, np.round(faces), atol=1e-6):

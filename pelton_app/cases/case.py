@@ -502,13 +502,13 @@ def case_plan(module, **arguments) -> Plan:
     A case's ``run`` is ``drive(prepare(...), device)`` with its own arguments and defaults
     (:mod:`pelton_app.cases`), so its parameters are bound with their defaults and handed to
     ``prepare`` by name. A ``refine`` box among the arguments makes the run a refined one
-    (:func:`pelton_app.cases.refinement.prepare`).
+    (:func:`pelton_app.cases.refinement.prepare`), or each run of a sweep's plan.
     """
     from pelton_app.cases import refinement
 
     box = arguments.pop(refinement.KEY, None)
     if hasattr(module, "plan"):
-        return module.plan(**arguments) if box is None else refinement.prepare(module, arguments, box)  # the latter refuses
+        return module.plan(**arguments) if box is None else module.plan(**arguments, **{refinement.KEY: box})
     signature = inspect.signature(module.run)
     bound = signature.bind(**arguments)
     bound.apply_defaults()

@@ -14,9 +14,12 @@ the box and at :data:`sph.vres.RATIO` dp elsewhere, the two coupled by
 
 What the case measures must lie in the box: the solver's fields, body loads and probes are the
 fine level's (:class:`~sph.vres.RefinedSolver`), so every body whose loads the case tracks must
-lie inside it, and its gates and probes too. A case whose bodies move (the zone would have to
-move with them) or whose result is a sweep of runs (``runner``) is refused, as is a box that
-leaves no coarse fluid outside (nothing to save) or holds no fine fluid.
+lie inside it, and its gates and probes too. Where the case's bodies move, the box moves with
+them (``lo`` and ``hi`` are where it starts): a translation along a lattice axis, as the 2D
+section of ``bucket-rotating`` and ``runner`` makes; a turning zone or an oblique one is
+refused (:func:`sph.vres.plan_levels`: the transfer does not keep the mass there yet), as are
+bodies moving in different ways, a box that leaves no coarse fluid outside (nothing to save)
+or holds no fine fluid. A sweep (``runner``) refines each of its runs with the same box.
 
 The result's ``refine`` extra records the box, the coarse spacing and each level's fluid at the
 end, beside the case's own extras.
@@ -68,7 +71,7 @@ def check_box(box, dim: int):
     return lo, hi
 
 
-def zone_on_lattice(lo, hi, scene):
+def zone_on_lattice(lo, hi, scene, motion=None):
     """The smallest box holding [lo, hi] [m] whose faces lie on the cell faces of the lattice of
     ``scene`` (its dp, from the low corner of its domain), as a :class:`sph.vres.Zone`.
 
@@ -83,7 +86,7 @@ def zone_on_lattice(lo, hi, scene):
     dp = scene.dp
     k_lo = np.floor((lo - origin) / dp + 1e-9)
     k_hi = np.ceil((hi - origin) / dp - 1e-9)
-    return Zone(tuple(float(v) for v in origin + k_lo * dp), tuple(float(v) for v in origin + k_hi * dp))
+    return Zone(tuple(float(v) for v in origin + k_lo * dp), tuple(float(v) for v in origin + k_hi * dp), motion)
 
 
 def prepare(module, kwargs: dict, box):
@@ -114,11 +117,9 @@ def prepare(module, kwargs: dict, box):
     """
     from sph import SceneError
     from sph.kinds import FLUID
-    from sph.vres import RATIO, check_inlets
+    from sph.vres import RATIO, check_motion, check_inlets
 
     name = module.NAME
-    if hasattr(module, "plan"):
-        raise VerifyInputError(f"{KEY}: case {name!r} is a sweep of runs whose buckets move; a refinement zone does not follow moving bodies yet")
     dim = kwargs.get("dim") or module.DIMS[0]
     lo, hi = check_box(box, dim)
     dp = kwargs.get("dp") or module.DEFAULT_DP[dim]
@@ -127,11 +128,9 @@ def prepare(module, kwargs: dict, box):
         coarse = module.prepare(**{**kwargs, "dp": RATIO * dp})
     except VerifyInputError as exc:
         raise VerifyInputError(f"{KEY}: the coarse level at dp = {RATIO * dp:g} m: {exc}") from None
-    moving = [b.name for b in fine.scene.bodies if b.motion is not None]
-    if moving:
-        raise VerifyInputError(f"{KEY}: body {moving[0]!r} moves, and a refinement zone does not follow moving bodies yet")
-    zone = zone_on_lattice(lo, hi, coarse.scene)
+    zone = zone_on_lattice(lo, hi, coarse.scene, _body_motion(fine.scene))
     try:
+        check_motion(zone.motion, dim)
         check_inlets(coarse.scene, zone, coarse.physics)
     except SceneError as exc:
         raise VerifyInputError(f"{KEY}: {exc}") from None
@@ -155,6 +154,16 @@ def prepare(module, kwargs: dict, box):
 
     settings = {**fine.settings, KEY: [list(zone.lo), list(zone.hi)]}
     return replace(fine, summarise=summarise, settings=settings, refinement=Refinement(coarse.scene, zone))
+
+
+def _body_motion(scene):
+    """The one motion of the scene's moving bodies, which the zone then follows (None if no
+    body moves); bodies moving differently are refused: one zone cannot follow them all."""
+    motions = [b.motion for b in scene.bodies if b.motion is not None]
+    if any(m != motions[0] for m in motions[1:]):
+        names = [b.name for b in scene.bodies if b.motion is not None]
+        raise VerifyInputError(f"{KEY}: bodies {names[0]!r} and {names[1]!r} move differently, and one zone follows one motion")
+    return motions[0] if motions else None
 
 
 def _count(level, kind) -> int:

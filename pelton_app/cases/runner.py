@@ -27,6 +27,7 @@ K. Furnes (2013). Flow in Pelton turbines. MSc thesis, NTNU, §3.1, eq. 3.1.6, a
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 
@@ -99,10 +100,12 @@ def peak_of_parabola(phi, eta):
     return float(phi[k]), float(eta[k])
 
 
-def plan(dp=None, device="cpu", walls="adami", dim=None, *, phis=PHIS, **options):
+def plan(dp=None, device="cpu", walls="adami", dim=None, *, phis=PHIS, refine=None, **options):
     """The sweep as a :class:`~pelton_app.cases.case.Plan`: one prepared operating point per φ,
     combined by :func:`sweep_result` (arguments as for :func:`run`); its points step together on
-    a GPU (:func:`pelton_app.cases.case.run_plans`)."""
+    a GPU (:func:`pelton_app.cases.case.run_plans`). ``refine = [lo, hi]`` runs every point with
+    that refinement zone (:mod:`pelton_app.cases.refinement`), moving with its buckets."""
+    from pelton_app.cases import refinement
     from pelton_app.cases.case import Plan
 
     phis = sorted(float(p) for p in phis)
@@ -110,7 +113,11 @@ def plan(dp=None, device="cpu", walls="adami", dim=None, *, phis=PHIS, **options
         raise VerifyInputError(f"phis needs at least 3 speed ratios for a peak (got {len(phis)})")
     if "phi" in options or "rpm" in options:
         raise VerifyInputError("the runner sweep sets phi itself: give phis = [...]")
-    points = [prepare(dp, device, walls, dim, phi=phi, **options) for phi in phis]
+    if refine is None:
+        points = [prepare(dp, device, walls, dim, phi=phi, **options) for phi in phis]
+    else:
+        base = {"dp": dp, "device": device, "walls": walls, "dim": dim, **options}
+        points = [refinement.prepare(sys.modules[__name__], {**base, "phi": phi}, refine) for phi in phis]
     return Plan(points, lambda results, wall_s=None: sweep_result(phis, results, device, wall_s))
 
 

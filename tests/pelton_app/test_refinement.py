@@ -90,10 +90,6 @@ def test_bad_zones_are_refused():
         refinement.prepare(jet_plate, {"dp": DP, "dim": 2}, [[0.0, 0.0], [1.0]])
     with pytest.raises(VerifyInputError, match="body 'plate'.*reaches outside"):
         refinement.prepare(jet_plate, {"dp": DP, "dim": 2}, [[-0.2, -1.0], [0.2, 0.4]])
-    with pytest.raises(VerifyInputError, match="moves"):
-        refinement.prepare(bucket_rotating, {"dim": 2}, [[-1.0, -1.0], [1.0, 1.0]])
-    with pytest.raises(VerifyInputError, match="sweep of runs"):
-        case_plan(runner, refine=BOX)
     with pytest.raises(VerifyInputError, match="inlet 0 .* from the refinement zone"):
         refinement.prepare(jet_plate, {"dp": DP, "dim": 2}, [[-1.0, -1.0], [1.0, 0.6]])
 
@@ -102,3 +98,25 @@ def test_a_sweep_may_set_a_zone():
     _check_settings(jet_plate, "jet-plate", {"refine": BOX, "dp": DP})
     with pytest.raises(StudyInputError, match="unknown setting"):
         _check_settings(jet_plate, "jet-plate", {"refinement": BOX})
+
+
+SECTION_BOX = [[-1.0, -0.065], [1.0, 0.136]]
+"""A zone about the 2D bucket section at the start: the whole width, from below the cups to 3.3
+jet diameters above the splitter (the control volume's top lies at 3) [m]."""
+
+
+def test_a_zone_moves_with_the_bucket_section_and_each_point_of_a_runner_curve_takes_it():
+    prepared = refinement.prepare(bucket_rotating, {"dim": 2}, SECTION_BOX)
+    bucket = prepared.scene.bodies[0]
+    assert prepared.refinement.zone.motion == bucket.motion and bucket.motion.velocity[0][1] < 0.0
+    points = case_plan(runner, dim=2, phis=[0.4, 0.47, 0.55], refine=SECTION_BOX).prepared
+    assert [p.settings["phi"] for p in points] == [0.4, 0.47, 0.55]
+    assert all(p.refinement.zone.motion == p.scene.bodies[0].motion for p in points)
+    speeds = [p.refinement.zone.motion.velocity[0][1] for p in points]
+    assert speeds[0] > speeds[1] > speeds[2]  # u = phi V_j: each zone keeps to its own bucket
+
+
+def test_a_zone_is_not_turned_with_the_runner():
+    with pytest.raises(VerifyInputError, match="turns does not keep the water's mass"):
+        refinement.prepare(bucket_rotating, {"dim": 3, "dp": bucket_rotating.JET_DIAMETER / 20, "symmetry_plane": True},
+                           [[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]])
