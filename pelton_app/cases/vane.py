@@ -89,27 +89,30 @@ OUTPUT_DT = 0.05
 """Write interval in transit times [-]."""
 ALPHA = 0.0
 """Artificial viscosity coefficient [-]: none, the Riemann fluxes carry the dissipation."""
-PHYSICS = {**bucket_scene.WALL_SETTINGS, "gravity": (0.0, 0.0, 0.0), "riemann": {"wall_limiter": math.inf},
+PHYSICS = {**bucket_scene.WALL_SETTINGS, "gravity": (0.0, 0.0, 0.0), "riemann": {"wall_limiter": math.inf, "wall_limiter_where": "tension"},
            "density_diffusion": False, "smooth_walls": True, "density_out": "exclude"}
 """The case's deviations from :class:`sph.Physics`' defaults: the bucket cases' walls, made
 smooth (``smooth_walls``: their pressure along their normals), no gravity, spray particles
 stretched out of the density band removed and counted rather than stopping the run
 (DualSPHysics' RhopOut), and the low-dissipation scheme chosen on this case
 (docs/validation.md, "Vane"): the Riemann fluxes of Zhang, Hu & Adams (2017) with their limiter
-between fluid particles, the full acoustic answer against walls (``wall_limiter`` = inf), and no
-delta-SPH (their continuity flux diffuses the density). A curved wall sampled on the lattice is
-a staircase at the scale of dp, and with the full kernel gradient it brakes the sheet sliding
+between fluid particles, the full acoustic answer against walls where the water at the wall is
+in tension (``wall_limiter`` = inf, ``wall_limiter_where`` = "tension"), and no delta-SPH
+(their continuity flux diffuses the density). A curved wall sampled on the lattice is a
+staircase at the scale of dp, and with the full kernel gradient it brakes the sheet sliding
 over it: in 3D at jet/dp = 5 the sheet kept 0.374 of its speed, with smooth walls 0.773. A
 sheet one or two particles thick spreads into tension, which an Adami wall does not push
 against; with the limiter against walls it then sank into the arc (3D, jet/dp = 10), with the
-full acoustic wall it does not. In 2D the sheet keeps 0.911 and 0.993 of its speed at
-jet/dp = 5 and 10 with this scheme, against 0.843 and 0.971 with the limited, rough walls and
-0.842 and 0.917 with the bucket cases' alpha = 0.1 and delta-SPH; in 3D 0.740 and 0.815, where
-the rough walls kept 0.374 at jet/dp = 5 and stopped at 10. The acoustic walls are the vane's
-choice, not the buckets': in a stagnation flow they carry part of the wall's load (the jet on a
-plate reads its stagnation pressure 16-39 % low with them, docs/stability.md). Particle shifting stays an
-option (``physics.shifting``): at jet/dp = 5 it pushed particles of a sheet five particles thick
-into the wall, at 20 it put energy in."""
+full acoustic answer there it does not. Applied to every wall pair (``"always"``) that answer
+also pushed where the water's pressure already did, and cost speed: in 2D the sheet keeps
+0.974 and 1.003 of its speed at jet/dp = 5 and 10 with the answer kept to tension, against
+0.941 and 0.993 always, 0.843 and 0.971 with the limited, rough walls and 0.842 and 0.917 with
+the bucket cases' alpha = 0.1 and delta-SPH; in 3D at jet/dp = 10 0.827 against 0.815 always,
+where the rough walls stopped. Kept to tension it also leaves a stagnation flow alone, where
+applied always it carried part of the wall's load (the jet on a plate read its stagnation
+pressure 16-39 % low, docs/stability.md). Particle shifting stays an option
+(``physics.shifting``): at jet/dp = 5 it pushed particles of a sheet five particles thick into
+the wall, at 20 it put energy in."""
 NU_WATER = 1.0e-6
 """Kinematic viscosity of water at 20 °C [m²/s], for the boundary-layer estimate."""
 DIMS = (2, 3)
