@@ -54,7 +54,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from pelton_app import cost
-from pelton_app.cases import tank
+from pelton_app.cases import refinement, tank
 
 DEFAULT_CASE = "jet-plate-quick"
 """The shipped case that ``pelton simulate`` runs when no case is named."""
@@ -83,6 +83,7 @@ KEYWORDS = {
     "resolution.dp": "dp",
     "resolution.dim": "dim",
     "resolution.symmetry_plane": "symmetry_plane",
+    "resolution.refine": "refine",
     "run.t_end": "t_end",
     "run.device": "device",
     "run.output_every": "output_every",
@@ -219,6 +220,7 @@ class ResolutionTable(_Table):
     dp: float | None = Field(None, ge=1e-9, le=10.0, description="Particle spacing [m] (at least 1 nm, a few water molecules; memory bounds it far above).")
     dim: Literal[2, 3] | None = Field(None, description="Space dimension, where the case has both.")
     symmetry_plane: bool | None = Field(None, description="Simulate half the domain with the case's symmetry plane as a mirror (3D bucket-static: the jet plane).")
+    refine: list[list[float]] | None = Field(None, description="A refinement zone [lo, hi] [m] (lo and hi of dim coordinates each): the case's dp inside, twice it outside, moving with the bodies where they translate (docs/variable-resolution.md).")
 
 
 class RunTable(_Table):
@@ -444,7 +446,7 @@ def validate(data: dict, base: Path | None = None) -> Case:
         raise CaseError(_message(exc.errors()[0])) from None
     accepted = accepted_keywords(case.module)
     for key in case.given():
-        if KEYWORDS[key] not in accepted:
+        if KEYWORDS[key] not in accepted and KEYWORDS[key] != refinement.KEY:  # every case takes a zone, or refuses it when built
             raise CaseError(f"{key} does not apply to case {case.kind!r}: it takes {', '.join(case_keys(case.module))}")
     overrides = case.physics.overrides()
     if overrides:
@@ -729,9 +731,13 @@ def _refuse_run_length(prepared, estimate) -> None:
 def particle_slots(prepared) -> int:
     """Particle slots the solver of ``prepared`` will allocate (:meth:`sph.Solver.slots_for`:
     the scene's fluid and boundary particles, each inlet's buffer and the slots it fills while
-    it runs)."""
+    it runs; for a refined run both levels', :meth:`sph.vres.Levels.slots`)."""
     from sph import Solver
+    from sph.vres import plan_levels
 
+    if prepared.refinement is not None:  # both levels, the fine one's spare slots included
+        r = prepared.refinement
+        return plan_levels(r.coarse, prepared.scene, r.zone, prepared.physics).slots(prepared.physics)
     return Solver.slots_for(prepared.scene, prepared.physics)
 
 
@@ -768,6 +774,7 @@ def prepare(case: Case, device: str | None = None, max_wall_s: float | None = No
     """
     module = case.module
     kwargs = case.keywords()
+    box = kwargs.pop(refinement.KEY, None)
     if device is not None:
         kwargs["device"] = device
     try:
@@ -789,7 +796,7 @@ def prepare(case: Case, device: str | None = None, max_wall_s: float | None = No
                                        steps=int(min(base.steps * ratio, cost.MAX_STEPS + 1)), device=alias, workers=base.workers)
                 _refuse_run_length(default, scaled)
                 _refuse_cost(scaled, max_wall_s)
-        prepared = module.prepare(**kwargs)
+        prepared = module.prepare(**kwargs) if box is None else refinement.prepare(module, kwargs, box)
     except CaseError:
         raise
     except ValueError as exc:

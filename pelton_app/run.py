@@ -385,7 +385,12 @@ def simulate(case: casefile.Case, directory: Path, prepared, resume: bool = Fals
     checkpoint.mkdir(exist_ok=True)
 
     started = _now()
-    solver = Solver(prepared.scene, prepared.physics, device=device)
+    if prepared.refinement is None:
+        solver = Solver(prepared.scene, prepared.physics, device=device)
+        whole_flow = solver.fields
+    else:  # both levels; the snapshots show both, the case measures the fine one
+        solver = prepared.refinement.solver(prepared.scene, prepared.physics, device)
+        whole_flow = solver.fields_of_all_levels
     series = Series()
     restored = resume and (checkpoint / SOLVER_CHECKPOINT).is_file()
     extra = {}
@@ -412,14 +417,15 @@ def simulate(case: casefile.Case, directory: Path, prepared, resume: bool = Fals
         folder = directory / SNAPSHOT_DIR
         snapshots = SnapshotSeries.resume(folder, kinds=case.outputs.kinds, keep_until=solver.time if restored else -1.0)
         if not restored:
-            snapshots.write(solver.fields())
+            snapshots.write(whole_flow())
     if len(series):
         write_timeseries(directory / TIMESERIES_FILE, series)  # drop rows written after the checkpoint
     else:
         (directory / TIMESERIES_FILE).unlink(missing_ok=True)
 
     n_instants = len(write_instants(prepared.t_end, prepared.output_every))
-    particles = int(prepared.scene.n_fluid + prepared.scene.n_boundary)
+    scenes = [prepared.scene] if prepared.refinement is None else [level.scene for level in solver.levels]
+    particles = int(sum(scene.n_fluid + scene.n_boundary for scene in scenes))
     progress = Progress(prepared.t_end, particles, solver.time, steps_before)
     interrupts = _Interrupts(solver)
 
@@ -435,7 +441,7 @@ def simulate(case: casefile.Case, directory: Path, prepared, resume: bool = Fals
         k = len(ser)
         write_timeseries(directory / TIMESERIES_FILE, ser)
         if snapshots is not None and (k % case.run.snapshot_every == 0 or k == n_instants):
-            snapshots.write(s.fields())
+            snapshots.write(whole_flow())
         if k % case.run.checkpoint_every == 0 or k == n_instants:
             save_checkpoint(s, ser)
         progress.update(s)

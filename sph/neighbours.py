@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 import warp as wp
 
-from sph.kinds import FLUID, INLET_FIRST, REMOVED  # noqa: F401 (FLUID: the codes read with the cells)
+from sph.kinds import BUFFER, FLUID, INLET_FIRST, REMOVED  # noqa: F401 (FLUID: the codes read with the cells)
 
 wp.set_module_options({"enable_backward": False})
 
@@ -72,7 +72,10 @@ def assign_cells(
     health_first: wp.array(dtype=int),
 ):
     """Sort key of each particle; fluid particles leaving the box become REMOVED and are counted,
-    a boundary or inlet particle leaving it raises CODE_BODY_LEFT (they must stay in the domain)."""
+    a boundary or inlet particle leaving it raises CODE_BODY_LEFT (they must stay in the domain).
+    A resolution level's buffer site that its moving zone carried past the box is kept in the
+    nearest edge cell: the neighbour loops measure distances from the true positions, so it
+    meets the particles within its support there and no others."""
     i = wp.tid()
     order[i] = i
     n_cells = nx * ny * nz
@@ -92,8 +95,9 @@ def assign_cells(
     iz = int(wp.floor((p[2] - lo[2]) * inv_cell))
     if ix < 0 or iy < 0 or iz < 0 or ix >= nx or iy >= ny or iz >= nz:
         if k >= 0 or k <= INLET_FIRST:
-            wp.atomic_add(health_count, CODE_BODY_LEFT, 1)
-            wp.atomic_min(health_first, CODE_BODY_LEFT, i)
+            if k != BUFFER:  # a level's buffer site that its zone carried past the box stays, in the edge cell (sph.vres)
+                wp.atomic_add(health_count, CODE_BODY_LEFT, 1)
+                wp.atomic_min(health_first, CODE_BODY_LEFT, i)
             ix = wp.clamp(ix, 0, nx - 1)
             iy = wp.clamp(iy, 0, ny - 1)
             iz = wp.clamp(iz, 0, nz - 1)

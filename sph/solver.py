@@ -89,6 +89,31 @@ def advance_while(stepper, flag) -> None:
             stepper.step()
 
 
+
+def write_checkpoint(path, state: dict, extra: dict | None = None) -> None:
+    """Write a solver's ``state`` (name -> array) and the caller's ``extra`` arrays to ``path``
+    (.npz), through a temporary file renamed into place, so an interruption never leaves a
+    broken checkpoint."""
+    data = dict(state)
+    data.update({f"{_EXTRA}{name}": np.asarray(value) for name, value in (extra or {}).items()})
+    path = os.fspath(path)
+    tmp = path + ".tmp.npz"
+    np.savez_compressed(tmp, **data)
+    os.replace(tmp, path)
+
+
+def read_checkpoint(path):
+    """The (state, extra) dicts of a checkpoint written by :func:`write_checkpoint`; a file that
+    cannot be read (damaged, truncated) is a :class:`SceneError` naming it."""
+    path = os.fspath(path)
+    try:
+        with np.load(path) as data:
+            stored = {name: data[name] for name in data.files}
+    except Exception as exc:  # zipfile, zlib, pickle and OS errors alike: the file is unusable
+        raise SceneError(f"checkpoint {path} cannot be read ({type(exc).__name__}: {exc})") from None
+    extra = {name[len(_EXTRA):]: value for name, value in stored.items() if name.startswith(_EXTRA)}
+    return {name: value for name, value in stored.items() if not name.startswith(_EXTRA)}, extra
+
 class Solver:
     """Weakly-compressible SPH solver for one :class:`~sph.scene.Scene`.
 
@@ -637,7 +662,7 @@ class Solver:
             state["wall_normal"] = self.wall_normal
             if self.scheme.moving_bodies:
                 state["ref_normal"] = self.ref_normal
-        if self.scene.inlets:
+        if self.spawned is not None:  # fluid is created in free slots (inlets, a refined level's interface)
             state["next_pid"] = self.next_pid
         if self.scheme.leapfrog:  # the rates of the last evaluation open the next step
             state.update(acc=self.acc, drho=self.drho, visc_rate=self.visc_rate)
@@ -659,16 +684,7 @@ class Solver:
             written into the same file so that it can never disagree with the solver's;
             :meth:`load_checkpoint` returns it.
         """
-        data = {name: a.numpy() for name, a in self._state_arrays().items()}
-        data["scheme"] = np.array(repr(self.scheme))
-        for name, series in (("series_t", self._series_t), ("series_dt", self._series_dt), ("series_force", self._series_f), ("series_torque", self._series_m)):
-            if series:
-                data[name] = np.concatenate(series)
-        data.update({f"{_EXTRA}{name}": np.asarray(value) for name, value in (extra or {}).items()})
-        path = os.fspath(path)
-        tmp = path + ".tmp.npz"
-        np.savez_compressed(tmp, **data)
-        os.replace(tmp, path)
+        write_checkpoint(path, self.checkpoint_state(), extra)
 
     def load_checkpoint(self, path) -> dict:
         """Restore the state written by :meth:`save_checkpoint` (same scene and physics).
@@ -685,21 +701,34 @@ class Solver:
             that was written with other settings or another particle count; the solver is
             unchanged then.
         """
-        path = os.fspath(path)
-        state = self._state_arrays()
-        try:
-            with np.load(path) as data:
-                stored = {name: data[name] for name in data.files}
-        except Exception as exc:  # zipfile, zlib, pickle and OS errors alike: the file is unusable
-            raise SceneError(f"checkpoint {path} cannot be read ({type(exc).__name__}: {exc})") from None
+        stored, extra = read_checkpoint(path)
+        self.check_state(stored, path)
+        self.restore_state(stored)
+        return extra
+
+    def checkpoint_state(self) -> dict:
+        """The solver's state as host arrays (name -> array): what :meth:`restore_state` takes."""
+        data = {name: a.numpy() for name, a in self._state_arrays().items()}
+        data["scheme"] = np.array(repr(self.scheme))
+        for name, series in (("series_t", self._series_t), ("series_dt", self._series_dt), ("series_force", self._series_f), ("series_torque", self._series_m)):
+            if series:
+                data[name] = np.concatenate(series)
+        return data
+
+    def check_state(self, stored: dict, path) -> None:
+        """Refuse (:class:`SceneError`, naming ``path``) a stored state that this solver cannot
+        take: other settings, a part missing, another particle count."""
         if "scheme" not in stored or str(stored["scheme"]) != repr(self.scheme):
             raise SceneError(f"checkpoint {path} was written with other settings than this run's")
-        for name, array in state.items():
+        for name, array in self._state_arrays().items():
             if name not in stored:
                 raise SceneError(f"checkpoint {path} lacks the solver's {name!r} (written by another version)")
             if stored[name].shape[:1] != array.shape[:1]:
                 raise SceneError(f"checkpoint {path} holds {stored[name].shape[0]} slots of {name!r}, this run {array.shape[0]}")
-        for name, array in state.items():
+
+    def restore_state(self, stored: dict) -> None:
+        """Take the state of :meth:`checkpoint_state` (checked by :meth:`check_state`)."""
+        for name, array in self._state_arrays().items():
             array.assign(stored[name])
         self._series_t = [stored["series_t"]] if "series_t" in stored else []
         self._series_dt = [stored["series_dt"]] if "series_dt" in stored else []
@@ -708,7 +737,6 @@ class Solver:
         self._move_bodies(0.0)
         self._move_inlets(0.0, 0.0)
         self._primed = True
-        return {name[len(_EXTRA):]: value for name, value in stored.items() if name.startswith(_EXTRA)}
 
     def device_bytes(self) -> int:
         """Bytes of device memory held by this solver's arrays."""

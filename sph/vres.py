@@ -71,7 +71,8 @@ from sph.bodies import MotionTables, rotate, table_integral, table_value_and_slo
 from sph.scene import Motion, Scene, SceneError
 from sph.scheme import Scheme
 from sph.settings import Physics
-from sph.solver import Solver, advance_while
+from sph.results import Fields
+from sph.solver import Solver, advance_while, read_checkpoint, write_checkpoint
 
 wp.set_module_options({"enable_backward": False})
 
@@ -889,3 +890,60 @@ class RefinedSolver:
     @property
     def density_excluded(self) -> int:
         return self.fine.density_excluded
+
+    @property
+    def dt_clamped(self) -> int:
+        """Steps whose stable step either level had to clamp (:attr:`sph.Solver.dt_clamped`)."""
+        return max(level.dt_clamped for level in self.levels)
+
+    # ------------------------------------------------------------------ the whole flow
+    def fields_of_all_levels(self):
+        """The live particles of both levels in one :class:`~sph.results.Fields` (the coarse
+        level's first, its pids as they are, the fine level's after them with theirs offset by
+        the coarse level's slots), for snapshots that show the whole flow: the coarse water
+        outside the zone, the fine inside, each level's buffer sites of kind
+        :data:`~sph.kinds.BUFFER`."""
+        coarse, fine = (level.fields() for level in self.levels)
+        offset = self.coarse.n
+        return Fields(np.concatenate([coarse.pid, fine.pid + offset]), fine.time, fine.dim,
+                      *(np.concatenate([getattr(coarse, name), getattr(fine, name)]) for name in ("position", "velocity", "density", "pressure", "mass", "kind")))
+
+    # ------------------------------------------------------------------ checkpoints
+    def save_checkpoint(self, path, extra: dict | None = None) -> None:
+        """Write both levels' states, the interface points' ledgers and a moving zone's site
+        frames to one file (:meth:`sph.Solver.save_checkpoint`)."""
+        write_checkpoint(path, self._checkpoint_state(), extra)
+
+    def load_checkpoint(self, path) -> dict:
+        """Restore what :meth:`save_checkpoint` wrote (the same scenes, zone and physics); the
+        solver is unchanged if the file does not fit it (:class:`~sph.scene.SceneError`).
+        Returns the ``extra`` arrays saved with it."""
+        stored, extra = read_checkpoint(path)
+        mine = self._checkpoint_state()
+        parts = {name: {key[len(name) + 1 :]: value for key, value in stored.items() if key.startswith(name + "/")} for name in LEVEL_NAMES}
+        for name, level in zip(LEVEL_NAMES, self.levels):
+            level.check_state(parts[name], path)
+        for key, value in mine.items():
+            if "/" not in key and (key not in stored or stored[key].shape != value.shape):
+                raise SceneError(f"checkpoint {path} lacks the refined run's {key!r} of {value.shape[0]} entries (another zone or version)")
+        for name, level in zip(LEVEL_NAMES, self.levels):
+            level.restore_state(parts[name])
+        for k, (_, _, ledger) in enumerate(self._interfaces):
+            ledger.assign(stored[f"ledger_{LEVEL_NAMES[k]}"])
+        for k, frame in enumerate(self._site_frame):
+            frame.assign(stored[f"site_frame_{LEVEL_NAMES[k]}"])
+        return extra
+
+    def _checkpoint_state(self) -> dict:
+        data = {"t": self.coarse.t.numpy()}  # the run's time, where a single solver's checkpoint has it
+        for name, level in zip(LEVEL_NAMES, self.levels):
+            data.update({f"{name}/{key}": value for key, value in level.checkpoint_state().items()})
+        for k, (_, _, ledger) in enumerate(self._interfaces):
+            data[f"ledger_{LEVEL_NAMES[k]}"] = ledger.numpy()
+        for k, frame in enumerate(self._site_frame):
+            data[f"site_frame_{LEVEL_NAMES[k]}"] = frame.numpy()
+        return data
+
+
+LEVEL_NAMES = ("coarse", "fine")
+"""Names of the levels in a refined run's checkpoint."""

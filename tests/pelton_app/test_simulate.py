@@ -397,3 +397,38 @@ def test_the_estimate_comes_first_and_its_step_floor_holds(reference):
     assert estimate.wall_s == pytest.approx(estimate.steps * (estimate.slots / estimate.throughput + cost.STEP_OVERHEAD_S["cpu"]))
     result = invoke(*TINY, "--out", str(directory.parent / "again"), "--no-report")
     assert result.exit_code == 0 and result.stderr.splitlines()[0] == estimate.line()
+
+
+REFINED = ["jet-plate", "--set", "resolution.dp=0.02", "--set", "resolution.refine=[[-1.0, -1.0], [1.0, 0.46]]", "--set", "run.t_end=24.0",
+           "--set", "run.checkpoint_every=5", "--set", "run.snapshot_every=20"]
+"""The 2D jet on a plate at d/dp = 10 with the plate and the jet's last 2.3 d in a refinement zone
+(d/dp = 5 upstream), to tU/L = 24: 48 write instants, some 15 s of stepping on the CPU."""
+
+
+def test_a_refined_case_file_runs_shows_both_levels_and_resumes_bit_for_bit(tmp_path):
+    """``resolution.refine`` in a case file: the run measures the fine level (the result's
+    ``refine`` extra names both), the snapshots hold both levels' particles, and a run stopped
+    by Ctrl-C resumes to the uninterrupted run's state bit for bit."""
+    import pyvista as pv
+
+    from reports.vtk import read_pvd
+
+    straight = tmp_path / "straight"
+    result = invoke(*REFINED, "--out", str(straight), "--no-report")
+    assert result.exit_code == 0, result.output
+    reference = final_state(straight)
+    summary = reference[5]
+    levels = summary["result"]["refine"]
+    assert levels["dp_coarse"] == pytest.approx(0.04) and levels["fluid_coarse"] > 0 and levels["fluid_fine"] > 0
+    assert casefile.parse_case((straight / "case.toml").read_text()).resolution.refine[1][1] == pytest.approx(0.48)
+    last = pv.read(read_pvd(straight / "snapshots" / "particles.pvd")[-1][1])
+    assert last.n_points > levels["fluid_fine"] + levels["fluid_coarse"]  # both levels' water, walls and sites
+    out = tmp_path / "interrupted"
+    process = spawn(*REFINED, "--out", str(out), "--no-report", cwd=tmp_path)
+    wait_for_checkpoint(process, out)
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 130, stderr
+    resumed = invoke("--resume", "--out", str(out), "--no-report")
+    assert resumed.exit_code == 0, resumed.output
+    assert_same(final_state(out), reference)

@@ -214,3 +214,43 @@ def test_a_refined_run_offers_what_a_case_reads(runs):
     for name in ("time", "steps", "wall_s", "removed", "penetration_worst", "density_excluded", "stop_requested"):
         assert getattr(refined, name) is not None
     assert refined.interpolate(np.array([[0.2, 0.1]])).pressure.shape == (1,)
+
+
+def test_a_refined_run_resumes_from_its_checkpoint_exactly(tmp_path):
+    """Both levels, the interface points' ledgers and a moving zone's sites come back: a run
+    stopped at 0.1 s, saved and restored into a new solver, reaches 0.2 s with the same state
+    to the bit as the run that went on; a checkpoint of another zone is refused by name."""
+    zone = Zone((0.2, -0.1), (0.6, 0.5), motion=Motion.translation((U_ZONE, 0.0, 0.0)))
+    physics = Physics(c0=10.0 * U_ZONE, gravity=(0.0, 0.0, 0.0))
+    first = RefinedSolver(_still(DP), _still(DP / 2), zone, physics)
+    first.run(0.1)
+    first.save_checkpoint(tmp_path / "refined.npz", {"note": np.arange(3)})
+    first.run(0.2)
+    second = RefinedSolver(_still(DP), _still(DP / 2), zone, physics)
+    assert second.load_checkpoint(tmp_path / "refined.npz")["note"].tolist() == [0, 1, 2]
+    assert second.time == pytest.approx(0.1)
+    second.run(0.2)
+    assert second.steps == first.steps
+    for a, b in zip(first.levels, second.levels):
+        np.testing.assert_array_equal(a.pos.numpy(), b.pos.numpy())
+        np.testing.assert_array_equal(a.rho.numpy(), b.rho.numpy())
+    np.testing.assert_array_equal(first._interfaces[1][2].numpy(), second._interfaces[1][2].numpy())
+    whole = second.fields_of_all_levels()
+    assert len(whole.pid) == len(second.coarse.fields().pid) + len(second.fine.fields().pid)
+    still = RefinedSolver(_still(DP), _still(DP / 2), Zone((0.2, -0.1), (0.8, 0.5)), physics)
+    with pytest.raises(SceneError, match="checkpoint"):
+        still.load_checkpoint(tmp_path / "refined.npz")
+    assert still.time == 0.0
+
+
+def test_a_zone_may_carry_its_buffer_band_past_the_domain_box():
+    """A zone whose outer buffer band its motion carries past the domain's edge (the 2D bucket
+    section's zone, moving with the bucket to the bottom of its domain): the sites there stay,
+    in the edge cell, and the run goes on with the water's mass kept."""
+    zone = Zone((1.0, -0.1), (1.4, 0.5), motion=Motion.translation((U_ZONE, 0.0, 0.0)))
+    refined = RefinedSolver(_still(DP), _still(DP / 2), zone, Physics(c0=10.0 * U_ZONE, gravity=(0.0, 0.0, 0.0)))
+    mass0 = refined.owned_mass()
+    refined.run(0.8)  # the zone's face at x = 1.8, the domain's edge; its band beyond it
+    sites = refined.fine.fields()
+    assert sites.position[sites.kind == int(BUFFER), 0].max() > 1.8
+    assert abs(refined.owned_mass() / mass0 - 1.0) < 1.0e-4
