@@ -12,8 +12,8 @@ refined run read 0.70 and 0.78.
 The 2D vane turning 90 degrees, the vane in a zone at jet/dp = 10 and the jet's first 1.5
 jet sizes from its inlet at 5, must keep the sheet's speed and force as the vane's film
 criteria ask (issue 22: w2/w1 >= 0.95, the force within 3 % of rho Q V (1 - cos beta)) and pass
-the jet's mass on: measured (CPU) w2/w1 0.979, force 0.979, gate flow 0.983, against the
-uniform run's 1.004, 1.021 and 1.005. Before the interface took the flux over the lattice
+the jet's mass on: measured (CPU) w2/w1 0.985, force 0.980, gate flow 0.986, against the
+uniform run's 1.009, 1.020 and 1.002. Before the interface took the flux over the lattice
 volume of the coarse inlet's heavier particles, and before a slot 5 spacings wide got 5 inlet
 sites instead of 4, the gate saw 0.79 of the flow.
 """
@@ -79,7 +79,7 @@ def test_the_refined_vane_keeps_the_sheets_speed_and_force(refined_vane):
 
 
 def test_the_refined_vane_passes_the_jets_mass_into_the_zone(refined_vane):
-    """The gate sees the jet's flow within 3 % (measured 0.983; the uniform run 1.005): what the
+    """The gate sees the jet's flow within 3 % (measured 0.986; the uniform run 1.002): what the
     coarse jet carries to the zone's face the fine level makes."""
     assert refined_vane.extras["gate_flow_ratio"] == pytest.approx(1.0, abs=0.03)
     assert refined_vane.extras["refine"]["fluid_coarse"] > 0
