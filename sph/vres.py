@@ -175,7 +175,8 @@ def _level_scene(scene: Scene, keep_fluid, sites, walls_near, with_inlets: bool)
     for body in scene.bodies:
         near = walls_near(body.positions[:, :d])
         if near.any():
-            level.add_body(body.name, body.positions[near, :d], body.normals[near, :d], body.volumes[near], motion=body.motion, track_force=body.track_force)
+            level.add_body(body.name, body.positions[near, :d], body.normals[near, :d], body.volumes[near], motion=body.motion, track_force=body.track_force,
+                           torque_axis_point=body.torque_axis_point, torque_axis=body.torque_axis)
     if with_inlets:
         for inlet, duration in scene.inlets:
             level.add_inlet(inlet, duration)

@@ -18,6 +18,7 @@ volume of the coarse inlet's heavier particles, and before a slot 5 spacings wid
 sites instead of 4, the gate saw 0.79 of the flow.
 """
 
+import numpy as np
 import pytest
 
 from pelton_app.cases import bucket_rotating, jet_plate, refinement, runner, vane
@@ -109,6 +110,11 @@ def test_a_zone_moves_with_the_bucket_section_and_each_point_of_a_runner_curve_t
     prepared = refinement.prepare(bucket_rotating, {"dim": 2}, SECTION_BOX)
     bucket = prepared.scene.bodies[0]
     assert prepared.refinement.zone.motion == bucket.motion and bucket.motion.velocity[0][1] < 0.0
+    from sph.vres import plan_levels
+
+    levels = plan_levels(prepared.refinement.coarse, prepared.scene, prepared.refinement.zone, prepared.physics)
+    for scene in (levels.coarse, levels.fine):  # the torque about the runner axis R away, on either level
+        assert scene.bodies[0].axis_point == bucket.axis_point and np.allclose(scene.bodies[0].axis, bucket.axis)
     points = case_plan(runner, dim=2, phis=[0.4, 0.47, 0.55], refine=SECTION_BOX).prepared
     assert [p.settings["phi"] for p in points] == [0.4, 0.47, 0.55]
     assert all(p.refinement.zone.motion == p.scene.bodies[0].motion for p in points)
