@@ -147,11 +147,12 @@ def volume_flow(profile: Profile, diameter: float, dim: int) -> float:
 def inlet_buffer(inlet: Inlet, dim: int, dp: float, layers: int, mirror=None):
     """Buffer particles of an inlet: (positions (N, 3), radii (N,), site volume [m^dim]).
 
-    The cross-section is sampled on a square lattice of spacing dp, with a site on the axis or
-    offset from it by dp/2 along each lateral direction, whichever has the number of sites
-    whose volume dp^(dim-1) comes nearer the section's area (in 2D the slot exactly, for any
-    whole number of dp across it; with a symmetry plane always the offset one); the layers sit
-    at (k + 1/2) dp upstream of the plane. All sites carry the volume
+    The cross-section is sampled on a square lattice of spacing dp: in 2D with a site on the
+    axis or offset from it by dp/2, whichever has the number of sites whose width dp comes
+    nearer the slot's (the slot exactly, for any whole number of dp across it); in 3D offset by
+    dp/2 along both lateral directions, so that a symmetry plane through the axis (:mod:`sph.mirror`)
+    holds no site and a half run's sites are the whole run's half. The layers sit at
+    (k + 1/2) dp upstream of the plane. All sites carry the volume
     dp^dim c, with c = (integral of V dA) / (dp^(dim-1) sum_sites V(r_site)) close to 1, so that
     the delivered mass flow rho0 dp^(dim-1) c sum_sites V equals rho0 integral of V dA exactly:
     the staircase of the disc's edge and the midpoint error of a sheared profile are absorbed.
@@ -168,9 +169,10 @@ def inlet_buffer(inlet: Inlet, dim: int, dp: float, layers: int, mirror=None):
     radius = 0.5 * inlet.diameter
     if dim == 2 and abs(d[2]) > 1e-12:
         raise InletError("a 2D inlet direction must lie in the x-y plane")
-    # the lattice with a site on the axis or the one offset by dp/2, whichever covers the
-    # section with the fewer sites' volume to make up (a slot 5 dp wide: 5 sites, not 4)
-    shifts = (0.5,) if mirror is not None else (0.5, 0.0)
+    # 2D: the lattice with a site on the axis or the one offset by dp/2, whichever covers the
+    # slot with the fewer sites' volume to make up (5 dp wide: 5 sites, not 4); 3D: the offset
+    # one, which a symmetry plane through the axis needs, so that a half run is the whole's half
+    shifts = (0.5, 0.0) if dim == 2 else (0.5,)
     sites, radii = min((_section_sites(d, radius, dp, dim, shift) for shift in shifts),
                        key=lambda sr: abs(math.log(max(len(sr[1]), 1) * dp ** (dim - 1) / _section_area(radius, dim))))
     share = 1.0

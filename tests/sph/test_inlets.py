@@ -67,10 +67,11 @@ def test_free_jet_keeps_speed_and_area_ten_diameters_downstream(dim):
     assert solver.removed > 0, "the outlet removes the jet's head"
 
 
-@pytest.mark.parametrize("dim, across, sites, scale", [(2, 5, 5, 1.0), (2, 4, 4, 1.0), (3, 5, 21, 0.935), (3, 10, 80, 0.982)])
+@pytest.mark.parametrize("dim, across, sites, scale", [(2, 5, 5, 1.0), (2, 4, 4, 1.0), (3, 5, 16, 1.227), (3, 10, 80, 0.982)])
 def test_the_inlet_lattice_covers_the_section_with_the_nearest_number_of_sites(dim, across, sites, scale):
-    # a site on the axis or dp/2 off it, whichever needs the smaller mass scale: a slot 5 dp
-    # wide gets 5 sites of unscaled mass (dp/2 off the axis it would get 4 of 1.25 times)
+    # 2D: a site on the axis or dp/2 off it, whichever needs the smaller mass scale: a slot 5 dp
+    # wide gets 5 sites of unscaled mass (dp/2 off the axis it would get 4 of 1.25 times); 3D:
+    # dp/2 off the axis, as a symmetry plane through it needs
     from sph.inlets import inlet_buffer
 
     dp = 0.02 / across
