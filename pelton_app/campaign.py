@@ -40,13 +40,11 @@ all its cases stepping together on a GPU, each on its own CUDA stream
 
 from __future__ import annotations
 
-import os
-import subprocess
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pelton_app.study import ResultStore, Run, RunCounts, StudyInputError, expand_runs, flatten, read_toml, unflatten
+from pelton_app.study import COMMIT_VARIABLE, UNKNOWN_COMMIT, ResultStore, Run, RunCounts, StudyInputError, code_commit, expand_runs, flatten, read_toml, unflatten  # noqa: F401 (the commit's names, for callers)
 from pelton_app.warp_start import device_name
 
 CAMPAIGN_KEYS = ("name", "description")
@@ -55,11 +53,6 @@ RUN_KEYS = ("case", "sweep")
 """Keys of a ``[[run]]`` table that are not settings."""
 DEFAULT_RESULTS = Path("docs") / "results"
 """Results directory of a campaign unless one is given (the repository's measurement history)."""
-COMMIT_VARIABLE = "PELTON_COMMIT"
-"""Environment variable that names the code's commit where no git checkout can tell it (a copy
-of the tree without ``.git`` on a GPU machine)."""
-UNKNOWN_COMMIT = "unknown"
-"""The commit of code outside a git checkout, with :data:`COMMIT_VARIABLE` unset."""
 
 
 @dataclass(frozen=True)
@@ -233,35 +226,6 @@ def pending_runs(campaign, directories, retry_failed=False):
     ``retry_failed``, those whose line records a failure)."""
     done = stored(campaign, directories)
     return [r for r in campaign.runs if r.key not in done or (retry_failed and "failed" in done[r.key])]
-
-
-def code_commit(root=None):
-    """The commit of the code that runs: :data:`COMMIT_VARIABLE` if set, else the short hash of
-    the git checkout holding the package, else :data:`UNKNOWN_COMMIT`.
-
-    Parameters
-    ----------
-    root : path-like, optional
-        Directory of the code; the one above this package (the repository root of a checkout)
-        if None.
-
-    Notes
-    -----
-    The hash is taken only where ``root`` is the top of its checkout, so a copy of the tree
-    inside some other repository does not borrow that repository's commit.
-    """
-    given = os.environ.get(COMMIT_VARIABLE, "").strip()
-    if given:
-        return given
-    root = Path(__file__).resolve().parent.parent if root is None else Path(root).resolve()
-    try:
-        answer = subprocess.run(["git", "-C", str(root), "rev-parse", "--show-toplevel", "--short", "HEAD"], capture_output=True, text=True, timeout=10)
-    except (OSError, subprocess.SubprocessError):
-        return UNKNOWN_COMMIT
-    lines = answer.stdout.split()
-    if answer.returncode != 0 or len(lines) != 2 or Path(lines[0]).resolve() != root:
-        return UNKNOWN_COMMIT
-    return lines[1]
 
 
 def results_line(campaign, run, record, device, commit, hardware):

@@ -51,6 +51,7 @@ import json
 import math
 import os
 import socket
+import subprocess
 import time
 import tomllib
 from dataclasses import dataclass, field
@@ -68,6 +69,42 @@ REFUSED_SETTINGS = {"device": "pass the device to pelton study --device"}
 """Case arguments a sweep file may not set, with the reason."""
 GPU_RESOURCE = "GPU"
 """Name of the Dask worker resource of one GPU."""
+COMMIT_VARIABLE = "PELTON_COMMIT"
+"""Environment variable that names the code's commit where no git checkout can tell it (a copy
+of the tree without ``.git`` on a GPU machine)."""
+UNKNOWN_COMMIT = "unknown"
+"""The commit of code outside a git checkout, with :data:`COMMIT_VARIABLE` unset."""
+
+
+def code_commit(root=None):
+    """The commit of the code that runs: :data:`COMMIT_VARIABLE` if set, else the short hash of
+    the git checkout holding the package, else :data:`UNKNOWN_COMMIT`.
+
+    Parameters
+    ----------
+    root : path-like, optional
+        Directory of the code; the one above this package (the repository root of a checkout)
+        if None.
+
+    Notes
+    -----
+    The hash is taken only where ``root`` is the top of its checkout, so a copy of the tree
+    inside some other repository does not borrow that repository's commit.
+    """
+    given = os.environ.get(COMMIT_VARIABLE, "").strip()
+    if given:
+        return given
+    root = Path(__file__).resolve().parent.parent if root is None else Path(root).resolve()
+    try:
+        answer = subprocess.run(["git", "-C", str(root), "rev-parse", "--show-toplevel", "--short", "HEAD"], capture_output=True, text=True, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return UNKNOWN_COMMIT
+    lines = answer.stdout.split()
+    if answer.returncode != 0 or len(lines) != 2 or Path(lines[0]).resolve() != root:
+        return UNKNOWN_COMMIT
+    return lines[1]
+
+
 PIN_VARIABLE = "CUDA_VISIBLE_DEVICES"
 """Environment variable that pins a worker process to its GPU (read by the CUDA driver at start)."""
 TABLE_COLUMNS = ("key", "status", "error", "wall_s", "elapsed_s", "particles", "steps", "device")
@@ -610,13 +647,14 @@ def execute_plans(plans, device, concurrent=None, on_record=None, start=None):
     list of dict
         Per run, in the order of ``plans``: ``status`` (``"ok"`` or ``"failed"``), ``result``
         (``VerifyResult.to_dict()``) or ``cause`` (``"ExceptionType: message"``), ``elapsed_s``
-        (from ``start`` to the end of this run) [s], ``worker`` (host:pid) and, on a worker
-        pinned to a GPU, ``gpu`` (its ``CUDA_VISIBLE_DEVICES``).
+        (from ``start`` to the end of this run) [s], ``worker`` (host:pid), ``commit`` (the
+        code's, :func:`code_commit`) and, on a worker pinned to a GPU, ``gpu`` (its
+        ``CUDA_VISIBLE_DEVICES``).
     """
     from pelton_app.cases.case import run_plans
 
     start = time.perf_counter() if start is None else start
-    base = {"worker": f"{socket.gethostname()}:{os.getpid()}"}
+    base = {"worker": f"{socket.gethostname()}:{os.getpid()}", "commit": code_commit()}
     if PIN_VARIABLE in os.environ:
         base["gpu"] = os.environ[PIN_VARIABLE]
     plans = list(plans)

@@ -262,6 +262,7 @@ def test_a_batch_runs_its_runs_together_and_records_each_as_run_alone():
     assert [r["status"] for r in records] == ["ok", "ok", "failed", "failed"]
     assert records[2]["cause"].startswith("VerifyInputError: t_end must be a finite number > 0")
     assert records[3]["cause"].startswith("HealthError: run stopped: time step collapsed")
+    assert all(r["commit"] == study.code_commit() for r in records)  # every record names the code that ran it
     for record, options in zip(records[:2], runs):
         alone = study.execute_run("hydrostatic", options, "cpu")["result"]
         assert {k: v for k, v in record["result"].items() if k != "wall_s"} == {k: v for k, v in alone.items() if k != "wall_s"}
