@@ -56,7 +56,7 @@ from __future__ import annotations
 
 import functools
 import time as _time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import warp as wp
@@ -175,8 +175,7 @@ def _level_scene(scene: Scene, keep_fluid, sites, walls_near, with_inlets: bool)
     for body in scene.bodies:
         near = walls_near(body.positions[:, :d])
         if near.any():
-            level.add_body(body.name, body.positions[near, :d], body.normals[near, :d], body.volumes[near], motion=body.motion, track_force=body.track_force,
-                           torque_axis_point=body.torque_axis_point, torque_axis=body.torque_axis)
+            level.bodies.append(replace(body, positions=body.positions[near], normals=body.normals[near], volumes=body.volumes[near]))  # all else as it is
     if with_inlets:
         for inlet, duration in scene.inlets:
             level.add_inlet(inlet, duration)
@@ -920,29 +919,30 @@ class RefinedSolver:
         solver is unchanged if the file does not fit it (:class:`~sph.scene.SceneError`).
         Returns the ``extra`` arrays saved with it."""
         stored, extra = read_checkpoint(path)
-        mine = self._checkpoint_state()
         parts = {name: {key[len(name) + 1 :]: value for key, value in stored.items() if key.startswith(name + "/")} for name in LEVEL_NAMES}
         for name, level in zip(LEVEL_NAMES, self.levels):
             level.check_state(parts[name], path)
-        for key, value in mine.items():
-            if "/" not in key and (key not in stored or stored[key].shape != value.shape):
-                raise SceneError(f"checkpoint {path} lacks the refined run's {key!r} of {value.shape[0]} entries (another zone or version)")
+        for key, array in self._coupling_arrays().items():
+            if key not in stored or stored[key].shape[:1] != array.shape[:1]:
+                raise SceneError(f"checkpoint {path} lacks the refined run's {key!r} of {array.shape[0]} entries (another zone or version)")
         for name, level in zip(LEVEL_NAMES, self.levels):
             level.restore_state(parts[name])
-        for k, (_, _, ledger) in enumerate(self._interfaces):
-            ledger.assign(stored[f"ledger_{LEVEL_NAMES[k]}"])
-        for k, frame in enumerate(self._site_frame):
-            frame.assign(stored[f"site_frame_{LEVEL_NAMES[k]}"])
+        for key, array in self._coupling_arrays().items():
+            array.assign(stored[key])
         return extra
+
+    def _coupling_arrays(self) -> dict:
+        """The device arrays of the coupling's state: each level's interface ledger and, for a
+        moving zone, its sites' frame positions."""
+        arrays = {f"ledger_{LEVEL_NAMES[k]}": ledger for k, (_, _, ledger) in enumerate(self._interfaces)}
+        arrays.update({f"site_frame_{LEVEL_NAMES[k]}": frame for k, frame in enumerate(self._site_frame)})
+        return arrays
 
     def _checkpoint_state(self) -> dict:
         data = {"t": self.coarse.t.numpy()}  # the run's time, where a single solver's checkpoint has it
         for name, level in zip(LEVEL_NAMES, self.levels):
             data.update({f"{name}/{key}": value for key, value in level.checkpoint_state().items()})
-        for k, (_, _, ledger) in enumerate(self._interfaces):
-            data[f"ledger_{LEVEL_NAMES[k]}"] = ledger.numpy()
-        for k, frame in enumerate(self._site_frame):
-            data[f"site_frame_{LEVEL_NAMES[k]}"] = frame.numpy()
+        data.update({key: array.numpy() for key, array in self._coupling_arrays().items()})
         return data
 
 
