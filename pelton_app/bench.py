@@ -130,11 +130,47 @@ def main(argv=None) -> None:
     parser.add_argument("--cells-per-support", type=int, default=2)
     parser.add_argument("--integrator", default="symplectic", choices=("symplectic", "leapfrog"))
     parser.add_argument("--profile", action="store_true", help="also print the time of each stage of a step")
+    parser.add_argument("--kernels", action="store_true", help="also print the device time of each kernel per step (CUDA only)")
     args = parser.parse_args(argv)
+    if args.kernels and not wp.get_device(args.device).is_cuda:
+        parser.error(f"--kernels times CUDA kernels: give a CUDA device (got {args.device})")
     for n in args.particles:
         print(json.dumps(run_bench(args.device, n, args.hdp, args.steps, cells_per_support=args.cells_per_support, integrator=args.integrator)), flush=True)
         if args.profile:
             print(json.dumps(profile_stages(args.device, n, args.hdp)), flush=True)
+        if args.kernels:
+            print(json.dumps(profile_kernels(args.device, n, args.hdp, integrator=args.integrator, cells_per_support=args.cells_per_support)), flush=True)
+
+
+def profile_kernels(device: str, particles: int, h_over_dp: float = 2.0, steps: int = 10, **physics_changes) -> dict:
+    """Device time of each kernel [ms per step] over ``steps`` steps launched one by one (not as
+    the captured graph), from Warp's CUDA activity timing (``wp.timing_begin``).
+
+    Returns the kernels by name (Warp's kernel names, the module's hash left out) with their
+    time and launches per step, the largest first, and their total.
+    """
+    import warp as wp
+
+    from sph import Solver
+
+    scene, physics = spheric2_scene(spheric2_dp(particles, h_over_dp), h_over_dp)
+    solver = Solver(scene, physics.replace(**physics_changes), device=device)
+    solver.run_steps(3)
+    solver._prime()
+    wp.timing_begin(cuda_filter=wp.TIMING_KERNEL)
+    for _ in range(steps):
+        solver.step()
+    results = wp.timing_end()
+    kernels: dict[str, list] = {}
+    for r in results:
+        name = r.name.removeprefix("forward kernel ").rsplit("_", 1)[0] if "_" in r.name else r.name
+        entry = kernels.setdefault(name, [0.0, 0])
+        entry[0] += r.elapsed / steps
+        entry[1] += 1
+    ordered = sorted(kernels.items(), key=lambda kv: -kv[1][0])
+    return {"particles": solver.n, "integrator": solver.physics.integrator, "h_over_dp": h_over_dp, "device": device_name(device),
+            "kernel_ms_per_step": {k: round(v[0], 4) for k, v in ordered}, "launches_per_step": {k: v[1] / steps for k, v in ordered},
+            "total_ms_per_step": sum(v[0] for _, v in ordered)}
 
 
 def profile_stages(device: str, particles: int, h_over_dp: float = 2.0, steps: int = 20) -> dict:

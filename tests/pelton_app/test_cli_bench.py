@@ -27,3 +27,16 @@ def test_bench_rejects_bad_input_with_one_line():
         result = runner.invoke(app, args)
         assert result.exit_code == 2
         assert word in result.output and len(result.output.strip().splitlines()) == 1
+
+
+def test_kernel_profile_refuses_a_cpu_device(capsys):
+    """``python3 -m pelton_app.bench --kernels`` times CUDA activity only: on the CPU it says so
+    and exits non-zero before building a scene."""
+    import pytest
+
+    from pelton_app.bench import main
+
+    with pytest.raises(SystemExit) as stop:
+        main(["--device", "cpu", "--kernels", "--particles", "2000"])
+    assert stop.value.code != 0
+    assert "--kernels times CUDA kernels" in capsys.readouterr().err
