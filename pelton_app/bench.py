@@ -115,6 +115,7 @@ def run_bench(device: str = "cpu", particles: int = 100_000, h_over_dp: float = 
         "bytes_per_particle": float(solver.device_bytes() / n),
         "simulated_s": float(solver.time),
         "cells_per_support": physics.cells_per_support,
+        "trim_rows": physics.trim_rows,
     }
 
 
@@ -129,17 +130,18 @@ def main(argv=None) -> None:
     parser.add_argument("--steps", type=int, default=None)
     parser.add_argument("--cells-per-support", type=int, default=2)
     parser.add_argument("--integrator", default="symplectic", choices=("symplectic", "leapfrog"))
+    parser.add_argument("--trim-rows", action="store_true", help="trim the neighbour loops' rows of cells to the support (Physics.trim_rows)")
     parser.add_argument("--profile", action="store_true", help="also print the time of each stage of a step")
     parser.add_argument("--kernels", action="store_true", help="also print the device time of each kernel per step (CUDA only)")
     args = parser.parse_args(argv)
     if args.kernels and not wp.get_device(args.device).is_cuda:
         parser.error(f"--kernels times CUDA kernels: give a CUDA device (got {args.device})")
     for n in args.particles:
-        print(json.dumps(run_bench(args.device, n, args.hdp, args.steps, cells_per_support=args.cells_per_support, integrator=args.integrator)), flush=True)
+        print(json.dumps(run_bench(args.device, n, args.hdp, args.steps, cells_per_support=args.cells_per_support, integrator=args.integrator, trim_rows=args.trim_rows)), flush=True)
         if args.profile:
             print(json.dumps(profile_stages(args.device, n, args.hdp)), flush=True)
         if args.kernels:
-            print(json.dumps(profile_kernels(args.device, n, args.hdp, integrator=args.integrator, cells_per_support=args.cells_per_support)), flush=True)
+            print(json.dumps(profile_kernels(args.device, n, args.hdp, integrator=args.integrator, cells_per_support=args.cells_per_support, trim_rows=args.trim_rows)), flush=True)
 
 
 def profile_kernels(device: str, particles: int, h_over_dp: float = 2.0, steps: int = 10, **physics_changes) -> dict:

@@ -156,6 +156,8 @@ def make_penetration_kernel(s: Scheme):
         nx: int,
         ny: int,
         nz: int,
+        lo: wp.vec3,  # the grid's corner [m], float32 (sph.neighbour_loop)
+        inv_cell: float,
         health_count: wp.array(dtype=int),
         health_first: wp.array(dtype=int),
         offset: int,
@@ -166,7 +168,7 @@ def make_penetration_kernel(s: Scheme):
         found = Nearest()
         found.index = int(-1)
         found.r2 = float(support2)
-        found = neighbour_loop(i, pos[i], BOUNDARY_REGION, BOUNDARY_REGION + 1, found, int(0), pos, keys, cell_start, nx, ny, nz)
+        found = neighbour_loop(i, pos[i], BOUNDARY_REGION, BOUNDARY_REGION + 1, found, int(0), pos, keys, cell_start, nx, ny, nz, lo, inv_cell)
         nearest = found.index
         if nearest >= 0:
             if interior[pid[nearest] - first_boundary_pid] != 0:

@@ -218,6 +218,8 @@ def make_interaction_kernel(s: Scheme):
         nx: int,
         ny: int,
         nz: int,
+        lo: wp.vec3,  # the grid's corner [m], float32 (sph.neighbour_loop)
+        inv_cell: float,
         body_tracked: wp.array(dtype=int),
         drho: wp.array(dtype=float),
         acc: wp.array(dtype=wp.vec3),
@@ -281,7 +283,7 @@ def make_interaction_kernel(s: Scheme):
         end_region = FLUID_REGION + 1
         if is_fluid:
             end_region = BOUNDARY_REGION + 1
-        sums = neighbour_loop(i, pos[i], FLUID_REGION, end_region, sums, d, pos, keys, cell_start, nx, ny, nz)
+        sums = neighbour_loop(i, pos[i], FLUID_REGION, end_region, sums, d, pos, keys, cell_start, nx, ny, nz, lo, inv_cell)
         drho[i] = sums.d_rho
         if is_fluid:
             acc[i] = sums.a + gravity
@@ -341,6 +343,8 @@ def make_shepard_kernel(s: Scheme):
         nx: int,
         ny: int,
         nz: int,
+        lo: wp.vec3,  # the grid's corner [m], float32 (sph.neighbour_loop)
+        inv_cell: float,
         rho_out: wp.array(dtype=float),
         offset: int,
     ):
@@ -357,7 +361,7 @@ def make_shepard_kernel(s: Scheme):
         sums = ShepardSums()
         sums.num = mass[i] * w0
         sums.den = mass[i] / rho[i] * w0
-        sums = neighbour_loop(i, pos[i], FLUID_REGION, FLUID_REGION + 1, sums, d, pos, keys, cell_start, nx, ny, nz)
+        sums = neighbour_loop(i, pos[i], FLUID_REGION, FLUID_REGION + 1, sums, d, pos, keys, cell_start, nx, ny, nz, lo, inv_cell)
         rho_out[i] = sums.num / sums.den
 
     @wp.kernel(module="unique", enable_backward=False)

@@ -231,7 +231,7 @@ def make_fit(s: Scheme):
         acc.rho = wp.vec4(0.0)
         acc.p = wp.vec4(0.0)
         cell = point_cell(x, g.lo, g.inv_cell, g.nx, g.ny, g.nz)
-        acc = loop(-1, x, cell, FLUID_REGION, BOUNDARY_REGION + 1, acc, d, g.pos, g.cell_start, g.nx, g.ny, g.nz)
+        acc = loop(-1, x, cell, FLUID_REGION, BOUNDARY_REGION + 1, acc, d, g.pos, g.cell_start, g.nx, g.ny, g.nz, g.lo, g.inv_cell)
         m = acc.moment
         out = Fit()
         out.shepard = m[0, 0]

@@ -64,6 +64,63 @@ def neighbour_row(cell: int, row: int, reach: int, region: int, nx: int, ny: int
     return cell_start[c0], cell_start[c1 + 1]
 
 
+TRIM_PAD = 0.01
+"""Margin [cells] added to the support when a row of cells is trimmed to it
+(:func:`neighbour_row`): the row's ends are found from float32 positions, whose rounding
+(below 1e-3 cells for grids of fewer than 10^4 cells a side) must not drop a cell that holds
+a neighbour the float64 sort put there."""
+
+
+@wp.func
+def slab_gap(u: float, c: int, n: int):
+    """Distance [cells] from the coordinate u [cells] to the slab of cells [c, c + 1) of a grid
+    of n cells along that axis, with the grid's first and last slabs open outward (a particle or
+    point beyond the grid is kept in its edge cell, :func:`sph.neighbours.assign_cells`)."""
+    g = float(0.0)
+    if c > 0 and u < float(c):
+        g = float(c) - u
+    if c < n - 1 and u > float(c + 1):
+        g = u - float(c + 1)
+    return g
+
+
+@wp.func
+def trimmed_neighbour_row(cell: int, row: int, reach: int, region: int, nx: int, ny: int, nz: int, cell_start: wp.array(dtype=int), u: wp.vec3, radius: float):
+    """The index range of :func:`neighbour_row` trimmed to a sphere (``Physics.trim_rows``).
+
+    The row is trimmed to the sphere of ``radius`` [cells] about the point u (its position in
+    cells from the grid's corner): a row whose cells all lie farther from u is empty, and of the
+    others only the cells that reach within ``radius`` of u along x are kept. With the support
+    (plus :data:`TRIM_PAD`) as radius no neighbour within the support is dropped, and the pairs
+    visited, and their order, are those of the whole row: only candidates the support test
+    would reject are skipped (in 3D with cells of edge h about a third of them)."""
+    width = 2 * reach + 1
+    ix = cell % nx
+    iy = (cell // nx) % ny
+    iz = cell // (nx * ny)
+    y = iy + row % width - reach
+    z = iz + row // width - reach
+    gz = float(0.0)
+    if nz == 1:
+        z = iz
+    if y < 0 or y >= ny or z < 0 or z >= nz:
+        return int(0), int(0)
+    if nz > 1:
+        gz = slab_gap(u[2], z, nz)
+    gy = slab_gap(u[1], y, ny)
+    g2 = gy * gy + gz * gz
+    r2 = radius * radius
+    if g2 >= r2:
+        return int(0), int(0)
+    half = wp.sqrt(r2 - g2)
+    c0 = wp.max(wp.max(ix - reach, 0), wp.min(int(wp.floor(u[0] - half)), nx - 1))
+    c1 = wp.min(wp.min(ix + reach, nx - 1), wp.max(int(wp.floor(u[0] + half)), 0))
+    if c1 < c0:
+        return int(0), int(0)
+    base = region + nx * (y + ny * z)
+    return cell_start[base + c0], cell_start[base + c1 + 1]
+
+
 def n_rows(dim: int, reach: int) -> int:
     """Rows of cells a particle searches: 2 reach + 1 in 2D, (2 reach + 1)^2 in 3D."""
     return (2 * reach + 1) ** (dim - 1)
@@ -78,6 +135,7 @@ def _make_loops(s: Scheme, pair, mirror: bool, own_region: bool):
     support2 = s.support**2
     mirror_images, near, separation, _, _ = s.mirror
     images = mirror_images if mirror else 1
+    trim = s.trim_rows
 
     @wp.func
     def same_particle(i: int, j: int):
@@ -108,12 +166,24 @@ def _make_loops(s: Scheme, pair, mirror: bool, own_region: bool):
         nx: int,
         ny: int,
         nz: int,
+        lo: wp.vec3,
+        inv_cell: float,
     ):
         near_plane = near(xi)
         n_cells = nx * ny * nz
+        u = wp.vec3(0.0)
+        radius = float(0.0)
+        if wp.static(trim):
+            u = (xi - lo) * inv_cell
+            radius = wp.static(s.support) * inv_cell + TRIM_PAD
         for region in range(first_region, end_region):
             for row in range(rows):
-                start, end = neighbour_row(cell, row, reach, n_cells * (1 - region), nx, ny, nz, cell_start)
+                start = int(0)
+                end = int(0)
+                if wp.static(trim):
+                    start, end = trimmed_neighbour_row(cell, row, reach, n_cells * (1 - region), nx, ny, nz, cell_start, u, radius)
+                else:
+                    start, end = neighbour_row(cell, row, reach, n_cells * (1 - region), nx, ny, nz, cell_start)
                 for j in range(start, end):
                     for image in range(wp.static(images)):
                         r_ij = separation(xi, pos[j], image, same_particle(i, j), near_plane)
@@ -134,9 +204,11 @@ def _make_loops(s: Scheme, pair, mirror: bool, own_region: bool):
         nx: int,
         ny: int,
         nz: int,
+        lo: wp.vec3,
+        inv_cell: float,
     ):
         cell = keys[i] % (nx * ny * nz)
-        return cell_loop(i, xi, cell, first_region, end_region, acc, ctx, pos, cell_start, nx, ny, nz)
+        return cell_loop(i, xi, cell, first_region, end_region, acc, ctx, pos, cell_start, nx, ny, nz, lo, inv_cell)
 
     return neighbour_loop, cell_loop
 
@@ -164,8 +236,8 @@ def make_neighbour_loop(s: Scheme, pair, mirror: bool = True, own_region: bool =
     Returns
     -------
     wp.func
-        ``loop(i, xi, first_region, end_region, acc, ctx, pos, keys, cell_start, nx, ny, nz) ->
-        acc``: ``acc`` after every pair of particle i (at x_i [m], float32 like ``pos``) with the neighbours of the
+        ``loop(i, xi, first_region, end_region, acc, ctx, pos, keys, cell_start, nx, ny, nz, lo,
+        inv_cell) -> acc``: ``acc`` after every pair of particle i (at x_i [m], float32 like ``pos``) with the neighbours of the
         regions ``first_region`` <= region < ``end_region`` (i itself excluded).
     """
     return _make_loops(s, pair, mirror, own_region)[0]
@@ -178,8 +250,8 @@ def make_point_loop(s: Scheme, pair, mirror: bool = True):
     Returns
     -------
     wp.func
-        ``loop(-1, x, cell, first_region, end_region, acc, ctx, pos, cell_start, nx, ny, nz) ->
-        acc``: ``acc`` after every pair of the point x [m] (float32) in cell ``cell``
+        ``loop(-1, x, cell, first_region, end_region, acc, ctx, pos, cell_start, nx, ny, nz, lo,
+        inv_cell) -> acc``: ``acc`` after every pair of the point x [m] (float32) in cell ``cell``
         (:func:`point_cell`) with the particles of the regions searched; ``r_ij`` is x - x_j.
     """
     return _make_loops(s, pair, mirror, False)[1]

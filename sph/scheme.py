@@ -78,6 +78,7 @@ class Scheme:
     riemann_wall_limiter: float = -1.0  # the limiter's eta against walls (1e30 for inf)
     riemann_wall_limiter_tension: bool = False  # the walls' limiter only where the wall's pressure is <= 0
     smooth_walls: bool = False  # fluid-wall pressure and continuity terms along the wall normals
+    trim_rows: bool = False  # the neighbour loops' rows of cells trimmed to the support
 
     @property
     def wall_normals(self) -> bool:
@@ -124,6 +125,7 @@ class Scheme:
             kernel_correction=physics.kernel_correction,
             sps=not isinstance(visc, ArtificialViscosity) and visc.sps,
             cells_per_support=physics.cells_per_support,
+            trim_rows=physics.trim_rows,
             mirror_axis=-1 if mirror is None else int(mirror[0]),
             mirror_plane=0.0 if mirror is None else float(mirror[1]),
             integrator=physics.integrator,

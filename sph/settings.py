@@ -297,6 +297,13 @@ class Physics:
     cells_per_support : {1, 2}
         Neighbour-grid cells per kernel support 2h: 1 searches 3^dim cells of edge 2h, 2
         searches 5^dim cells of edge h (in 3D 42 % fewer candidate pairs for the same neighbours).
+    trim_rows : bool
+        Trim each row of cells a neighbour loop searches to the kernel support's sphere about
+        the particle (:func:`sph.neighbour_loop.trimmed_neighbour_row`): in 3D a third of the
+        candidates with ``cells_per_support = 2``, a quarter with 1, are never read; the pairs
+        visited and their order are unchanged, so the results are bit for bit the same. The
+        arithmetic per row costs more than the candidates it skips on the CPU (8-10 % slower on
+        SPHERIC-2, docs/performance.md), hence off by default.
     cfl : float
         Courant number of the adaptive time step (Monaghan & Kos 1999) [-].
     integrator : {"symplectic", "leapfrog"}
@@ -352,6 +359,7 @@ class Physics:
     shepard_every: int = 0
     kernel_correction: bool = False
     cells_per_support: int = 2
+    trim_rows: bool = False
     cfl: float = 0.2
     integrator: str = "symplectic"
     dt_fixed: float | None = None
@@ -389,6 +397,7 @@ class Physics:
         _require(math.isfinite(self.wall_viscosity) and 0.0 <= self.wall_viscosity <= 1.0, f"wall_viscosity must lie in [0, 1] (got {self.wall_viscosity})")
         _require(self.wall_suction in WALL_SUCTION, f"wall_suction must be 'allowed', 'wall_pressure_floored' or 'pair_floored' (got {self.wall_suction!r})")
         _require(self.cells_per_support in (1, 2), f"cells_per_support must be 1 or 2 (got {self.cells_per_support})")
+        _require(isinstance(self.trim_rows, bool), f"trim_rows must be true or false (got {self.trim_rows!r})")
         _require(self.shepard_every >= 0, f"shepard_every must be >= 0 (got {self.shepard_every})")
         _require(0.0 < self.cfl <= 1.0, f"cfl must lie in (0, 1] (got {self.cfl})")
         _require(self.integrator in INTEGRATORS, f"integrator must be one of {INTEGRATORS} (got {self.integrator!r})")

@@ -121,6 +121,8 @@ def make_shifting_kernels(s: Scheme):
         nx: int,
         ny: int,
         nz: int,
+        lo: wp.vec3,  # the grid's corner [m], float32 (sph.neighbour_loop)
+        inv_cell: float,
         lam: wp.array(dtype=float),
         m_inv: wp.array(dtype=wp.mat33),
         shift: wp.array(dtype=wp.vec3),
@@ -135,7 +137,7 @@ def make_shifting_kernels(s: Scheme):
         acc = ShiftSums()
         acc.moment = wp.mat33(0.0)
         acc.shift = wp.vec3(0.0)
-        acc = sums_loop(i, pos[i], FLUID_REGION, BOUNDARY_REGION + 1, acc, d, pos, keys, cell_start, nx, ny, nz)
+        acc = sums_loop(i, pos[i], FLUID_REGION, BOUNDARY_REGION + 1, acc, d, pos, keys, cell_start, nx, ny, nz, lo, inv_cell)
         m = acc.moment
         if wp.static(two_d):
             m[2, 2] = 1.0
@@ -161,6 +163,8 @@ def make_shifting_kernels(s: Scheme):
         nx: int,
         ny: int,
         nz: int,
+        lo: wp.vec3,  # the grid's corner [m], float32 (sph.neighbour_loop)
+        inv_cell: float,
         lam: wp.array(dtype=float),
         m_inv: wp.array(dtype=wp.mat33),
         shift: wp.array(dtype=wp.vec3),
@@ -184,7 +188,7 @@ def make_shifting_kernels(s: Scheme):
             acc = NormalSums()
             acc.grad_lam = wp.vec3(0.0)
             acc.lam_min = lam_i
-            acc = normal_loop(i, pos[i], FLUID_REGION, FLUID_REGION + 1, acc, d, pos, keys, cell_start, nx, ny, nz)
+            acc = normal_loop(i, pos[i], FLUID_REGION, FLUID_REGION + 1, acc, d, pos, keys, cell_start, nx, ny, nz, lo, inv_cell)
             # on the surface or within a support of it: along the surface only
             if acc.lam_min <= bulk and wp.length(acc.grad_lam) > 0.0:
                 n = wp.normalize(acc.grad_lam)

@@ -359,8 +359,8 @@ class Solver:
 
     # ------------------------------------------------------------------ the algorithm
     def _neighbour_args(self):
-        g = self.grid.dims
-        return [self.cells.keys, self.cells.cell_start, g[0], g[1], g[2]]
+        g = self.grid
+        return [self.cells.keys, self.cells.cell_start, *g.dims, wp.vec3(*g.lo), 1.0 / g.cell]
 
     def _loop_positions(self):
         """The float32 positions the neighbour loops read (:mod:`sph.neighbour_loop`), from the

@@ -56,6 +56,8 @@ def make_tensor_sum_kernel(s: Scheme, pair, finish):
         nx: int,
         ny: int,
         nz: int,
+        lo: wp.vec3,  # the grid's corner [m], float32 (sph.neighbour_loop)
+        inv_cell: float,
         out: wp.array(dtype=wp.mat33),
         offset: int,
     ):
@@ -67,7 +69,7 @@ def make_tensor_sum_kernel(s: Scheme, pair, finish):
         d.rho = rho
         d.mass = mass
         d.vi = vel[i]
-        m = neighbour_loop(i, pos[i], FLUID_REGION, BOUNDARY_REGION + 1, wp.mat33(0.0), d, pos, keys, cell_start, nx, ny, nz)
+        m = neighbour_loop(i, pos[i], FLUID_REGION, BOUNDARY_REGION + 1, wp.mat33(0.0), d, pos, keys, cell_start, nx, ny, nz, lo, inv_cell)
         out[i] = finish(m)
 
     return tensor_sum

@@ -527,7 +527,7 @@ def make_creation_kernel(source: Scheme):
         acc.turn_axis = frame.axis
         acc.turn = frame.theta
         cell = point_cell(x, g.lo, g.inv_cell, g.nx, g.ny, g.nz)
-        return loop(-1, x, cell, FLUID_REGION, FLUID_REGION + 1, acc, d, g.pos, g.cell_start, g.nx, g.ny, g.nz)
+        return loop(-1, x, cell, FLUID_REGION, FLUID_REGION + 1, acc, d, g.pos, g.cell_start, g.nx, g.ny, g.nz, g.lo, g.inv_cell)
 
     @wp.kernel(module="unique", enable_backward=False)
     def create_entering_fluid(

@@ -82,6 +82,8 @@ def make_adami_wall_kernel(s: Scheme):
         nx: int,
         ny: int,
         nz: int,
+        lo: wp.vec3,  # the grid's corner [m], float32 (sph.neighbour_loop)
+        inv_cell: float,
         offset: int,
     ):
         i = wp.tid() + offset
@@ -94,7 +96,7 @@ def make_adami_wall_kernel(s: Scheme):
         sums.w = float(0.0)
         sums.pw = float(0.0)
         sums.rrw = wp.vec3(0.0)
-        sums = neighbour_loop(i, pos[i], FLUID_REGION, FLUID_REGION + 1, sums, d, pos, keys, cell_start, nx, ny, nz)
+        sums = neighbour_loop(i, pos[i], FLUID_REGION, FLUID_REGION + 1, sums, d, pos, keys, cell_start, nx, ny, nz, lo, inv_cell)
         p = float(0.0)
         if sums.w > 0.0:
             body_force = gravity

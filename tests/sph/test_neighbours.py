@@ -5,7 +5,7 @@ import pytest
 import warp as wp
 
 from sph import FLUID, Physics
-from sph.neighbour_loop import BOUNDARY_REGION, FLUID_REGION, make_neighbour_loop
+from sph.neighbour_loop import BOUNDARY_REGION, FLUID_REGION, TRIM_PAD, make_neighbour_loop, trimmed_neighbour_row
 from sph.neighbours import CellGrid, CellList, search_cell_starts
 from sph.scheme import Scheme
 
@@ -29,20 +29,21 @@ def count_pairs(scheme):
     loop = make_neighbour_loop(scheme, count_pair)
 
     @wp.kernel(module="unique", enable_backward=False)
-    def count(pos: wp.array(dtype=wp.vec3), keys: wp.array(dtype=int), cell_start: wp.array(dtype=int), nx: int, ny: int, nz: int, pid: wp.array(dtype=int), out: wp.array(dtype=int), pair_sum: wp.array(dtype=int)):
+    def count(pos: wp.array(dtype=wp.vec3), keys: wp.array(dtype=int), cell_start: wp.array(dtype=int), nx: int, ny: int, nz: int, lo: wp.vec3, inv_cell: float, pid: wp.array(dtype=int), out: wp.array(dtype=int), pair_sum: wp.array(dtype=int)):
         i = wp.tid()
         acc = PairCount()
-        acc = loop(i, pos[i], FLUID_REGION, BOUNDARY_REGION + 1, acc, pid, pos, keys, cell_start, nx, ny, nz)
+        acc = loop(i, pos[i], FLUID_REGION, BOUNDARY_REGION + 1, acc, pid, pos, keys, cell_start, nx, ny, nz, lo, inv_cell)
         out[i] = acc.pairs
         pair_sum[i] = acc.pid_sum
 
     return count
 
 
+@pytest.mark.parametrize("trim", [False, True], ids=["rows", "trimmed"])
 @pytest.mark.parametrize("mirror", [False, True], ids=["whole", "mirror"])
 @pytest.mark.parametrize("reach", [1, 2])
 @pytest.mark.parametrize("dim", [2, 3])
-def test_neighbour_loop_visits_the_pairs_that_brute_force_finds(dim, reach, mirror):
+def test_neighbour_loop_visits_the_pairs_that_brute_force_finds(dim, reach, mirror, trim):
     """Every pair within the support once, i itself excluded; with a symmetry plane (x = 0 here)
     also every mirror image within the support, i's own included."""
     rng = np.random.default_rng(1)
@@ -52,7 +53,7 @@ def test_neighbour_loop_visits_the_pairs_that_brute_force_finds(dim, reach, mirr
         pts[:, 2] = 0.0
     boundary = rng.uniform(size=n) < 0.3  # a mix of boundary (body 0) and fluid particles
     radius = 0.15
-    physics = Physics(c0=1.0, h_over_dp=1.0, cells_per_support=reach)
+    physics = Physics(c0=1.0, h_over_dp=1.0, cells_per_support=reach, trim_rows=trim)
     scheme = Scheme.from_physics(physics, dim, radius / 2, False, False, (0, 0.0) if mirror else None)
     assert scheme.support == radius
     grid = CellGrid.covering((0, 0, 0), (1, 1, 1), scheme.cell, dim)
@@ -69,7 +70,7 @@ def test_neighbour_loop_visits_the_pairs_that_brute_force_finds(dim, reach, mirr
     out = wp.zeros(n, dtype=int, device="cpu")
     psum = wp.zeros(n, dtype=int, device="cpu")
     pos_loop = wp.array(pos.numpy().astype(np.float32), dtype=wp.vec3, device="cpu")  # the loops' float32 positions
-    wp.launch(count_pairs(scheme), n, inputs=[pos_loop, cells.keys, cells.cell_start, *grid.dims, pid, out, psum], device="cpu")
+    wp.launch(count_pairs(scheme), n, inputs=[pos_loop, cells.keys, cells.cell_start, *grid.dims, wp.vec3(*grid.lo), 1.0 / grid.cell, pid, out, psum], device="cpu")
     sorted_pts = pos_loop.numpy().astype(np.float64)
     ids = pid.numpy()
     d2 = ((sorted_pts[:, None, :] - sorted_pts[None, :, :]) ** 2).sum(-1)
@@ -124,3 +125,52 @@ def test_cell_starts_of_a_sparse_grid_are_the_sorted_keys_lower_bounds():
     searched = wp.zeros(n_keys + 1, dtype=int, device="cpu")
     wp.launch(search_cell_starts, n_keys + 1, inputs=[cells.keys, n], outputs=[searched], device="cpu")
     np.testing.assert_array_equal(searched.numpy(), expected)
+
+
+@wp.kernel(module="unique", enable_backward=False)
+def _row_candidates(pos: wp.array(dtype=wp.vec3), keys: wp.array(dtype=int), cell_start: wp.array(dtype=int), nx: int, ny: int, nz: int, lo: wp.vec3,
+                    inv_cell: float, reach: int, rows: int, radius: float, out: wp.array(dtype=int)):
+    i = wp.tid()
+    n_cells = nx * ny * nz
+    cell = keys[i] % n_cells
+    u = (pos[i] - lo) * inv_cell
+    total = int(0)
+    for region in range(2):
+        for row in range(rows):
+            start, end = trimmed_neighbour_row(cell, row, reach, n_cells * (1 - region), nx, ny, nz, cell_start, u, radius)
+            total += end - start
+    out[i] = total
+
+
+@pytest.mark.parametrize("reach", [1, 2])
+def test_rows_trimmed_to_the_support_skip_a_quarter_to_a_third_of_the_candidates_in_3d(reach):
+    """In 3D the cells of the rows a particle searches hold (2 reach + 1)^3 cells' worth of
+    candidates; trimmed to the support they hold about 0.67 of that with cells of edge h (84.2
+    of 125 cells, the mean over a particle's place in its cell, by Monte Carlo) and 0.76 with
+    cells of edge 2h (20.6 of 27), and the brute-force test above shows no pair within the
+    support is lost."""
+    rng = np.random.default_rng(3)
+    n = 4000
+    pts = rng.uniform(0, 1, (n, 3))
+    physics = Physics(c0=1.0, h_over_dp=1.0, cells_per_support=reach)
+    scheme = Scheme.from_physics(physics, 3, 0.05, False, False, None)
+    grid = CellGrid.covering((0, 0, 0), (1, 1, 1), scheme.cell, 3)
+    cells = CellList(grid, n, "cpu")
+    pos = wp.array(pts, dtype=wp.vec3d, device="cpu")
+    kind = wp.array(np.full(n, int(FLUID), np.int32), dtype=int, device="cpu")
+    hc = wp.zeros(5, dtype=int, device="cpu")
+    hf = wp.zeros(5, dtype=int, device="cpu")
+    cells.sort(pos, kind, [], hc, hf)
+    pos_loop = wp.array(pos.numpy().astype(np.float32), dtype=wp.vec3, device="cpu")
+    out = wp.zeros(n, dtype=int, device="cpu")
+    args = [pos_loop, cells.keys, cells.cell_start, *grid.dims, wp.vec3(*grid.lo), 1.0 / grid.cell, reach, (2 * reach + 1) ** 2]
+    wp.launch(_row_candidates, n, inputs=[*args, 1e9, out], device="cpu")
+    whole = out.numpy().copy()
+    wp.launch(_row_candidates, n, inputs=[*args, scheme.support / grid.cell + TRIM_PAD, out], device="cpu")
+    trimmed = out.numpy()
+    assert np.all(trimmed <= whole)
+    sorted_pts = pos.numpy()  # gathered into cell order by the sort
+    interior = np.all((sorted_pts > 2 * scheme.support) & (sorted_pts < 1 - 2 * scheme.support), axis=1)
+    ratio = trimmed[interior].sum() / whole[interior].sum()
+    expected = {1: 20.64 / 27, 2: 84.20 / 125}[reach]
+    assert abs(ratio - expected) < 0.03, ratio
