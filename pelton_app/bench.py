@@ -26,6 +26,33 @@ OBSTACLE_LO = (0.6635, 0.2985, 0.0)
 OBSTACLE_SIZE = (0.161, 0.403, 0.161)
 
 
+REFERENCES = (
+    # (device kind, least particles, particle-steps/s, what it is)
+    ("cuda", 2_500_000, 3.4e8, "DualSPHysics 5.4, SPHERIC-2 at 5 M, h = 2 dp, Verlet, one H100 (tomashalada/sph-benchmarks)"),
+    ("cuda", 0, 1.31e8, "DualSPHysics 5.4, jet on a plate at 0.4 M, h = 1.73 dp, symplectic, one H100 (measured, docs/performance.md)"),
+    ("cpu", 0, 2.8e5, "DualSPHysics 5.4 OpenMP, jet on a plate at 55 k, h = 1.73 dp, 2 cores of the development machine"),
+)
+"""The peer figures `pelton bench` prints its own beside (ratio = ours / theirs), by device kind
+and size; docs/performance.md, "Against DualSPHysics"."""
+
+
+def reference_for(device: str, particles: int) -> tuple[float, str]:
+    """The peer figure [particle-steps/s] and its description for a run on ``device`` with
+    ``particles`` particles: the first of :data:`REFERENCES` of the device's kind whose size
+    the run reaches.
+
+    >>> reference_for("cuda:0", 5_000_000)[0]
+    340000000.0
+    >>> reference_for("cpu", 100_000)[0]
+    280000.0
+    """
+    kind = "cuda" if str(device).startswith("cuda") else "cpu"
+    for k, least, rate, what in REFERENCES:
+        if k == kind and particles >= least:
+            return rate, what
+    raise ValueError(f"no reference for device {device!r}")
+
+
 def spheric2_dp(particles: int, h_over_dp: float = 2.0) -> float:
     """Particle spacing [m] that gives about ``particles`` particles in total (fluid + walls).
 
@@ -100,6 +127,7 @@ def run_bench(device: str = "cpu", particles: int = 100_000, h_over_dp: float = 
     done = solver.steps - steps0
     rate = n * done / wall
     name = device_name(device)
+    reference, reference_what = reference_for(device, n)
     return {
         "case": "spheric2-dambreak-3d",
         "particles": int(n),
@@ -116,6 +144,9 @@ def run_bench(device: str = "cpu", particles: int = 100_000, h_over_dp: float = 
         "simulated_s": float(solver.time),
         "cells_per_support": physics.cells_per_support,
         "trim_rows": physics.trim_rows,
+        "reference_particle_steps_per_s": reference,
+        "reference": reference_what,
+        "ratio_to_reference": float(rate / reference),
     }
 
 

@@ -48,5 +48,6 @@ def bench(
     typer.echo(
         f"{result['case']} on {result['device']}: {result['particles']:,} particles, {result['steps']} steps in "
         f"{result['wall_s']:.2f} s\n  {result['particle_steps_per_s']:.3e} particle-steps/s, "
-        f"{result['force_evaluations_per_s']:.3e} force evaluations/s, {result['bytes_per_particle']:.0f} B/particle"
+        f"{result['force_evaluations_per_s']:.3e} force evaluations/s, {result['bytes_per_particle']:.0f} B/particle\n"
+        f"  {result['ratio_to_reference']:.2f} x {result['reference_particle_steps_per_s']:.3g} particle-steps/s of {result['reference']}"
     )

@@ -20,6 +20,14 @@ def test_bench_json_has_the_contract_keys():
         assert key in data
     assert data["steps"] == 2 and data["particles"] > 10_000
     assert data["particle_steps_per_s"] == data["particles"] * data["steps"] / data["wall_s"]
+    assert data["ratio_to_reference"] == data["particle_steps_per_s"] / data["reference_particle_steps_per_s"]
+    assert "DualSPHysics" in data["reference"]
+
+
+def test_bench_prints_its_figure_beside_the_peer_figure():
+    result = runner.invoke(app, ["--particles", "20000", "--steps", "2"])
+    assert result.exit_code == 0, result.output
+    assert "x 2.8e+05 particle-steps/s of DualSPHysics 5.4 OpenMP" in result.output
 
 
 def test_bench_rejects_bad_input_with_one_line():
