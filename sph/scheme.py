@@ -79,11 +79,13 @@ class Scheme:
     riemann_wall_limiter_tension: bool = False  # the walls' limiter only where the wall's pressure is <= 0
     smooth_walls: bool = False  # fluid-wall pressure and continuity terms along the wall normals
     trim_rows: bool = False  # the neighbour loops' rows of cells trimmed to the support
+    wall_curvature: bool = False  # Adami wall pressure with the centripetal load of curved walls
 
     @property
     def wall_normals(self) -> bool:
-        """Whether the walls' normals are carried (the Riemann walls, the smooth walls)."""
-        return self.riemann_wall_normal or self.smooth_walls
+        """Whether the walls' normals are carried (the Riemann walls, the smooth walls, the walls'
+        curvature)."""
+        return self.riemann_wall_normal or self.smooth_walls or self.wall_curvature
 
     @classmethod
     def from_physics(cls, physics: Physics, dim: int, dp: float, moving: bool, tracked: bool, mirror=None) -> "Scheme":
@@ -126,6 +128,7 @@ class Scheme:
             sps=not isinstance(visc, ArtificialViscosity) and visc.sps,
             cells_per_support=physics.cells_per_support,
             trim_rows=physics.trim_rows,
+            wall_curvature=physics.wall_curvature,
             mirror_axis=-1 if mirror is None else int(mirror[0]),
             mirror_plane=0.0 if mirror is None else float(mirror[1]),
             integrator=physics.integrator,

@@ -262,6 +262,16 @@ class Physics:
         conserved; their line of action is the normal rather than the line between the pair);
         the viscous terms keep the full gradient, so a wall's friction is what
         ``wall_viscosity`` gives it.
+    wall_curvature : bool
+        Adami walls only: the extrapolated wall pressure also carries the centripetal load of
+        water sliding along a curved wall, rho_f (u_t^T grad n u_t)(n_w . r_wf) summed with eq.
+        27's body force (:mod:`sph.walls`), from the kinematic condition D(u . n)/Dt = 0 at a
+        wall: a film of thickness t turning at speed V on a wall of radius R presses on it with
+        about rho V^2 t / R. Eq. 27 takes that load only from the water's own pressure, which in
+        a film one or two particles thick is a free surface's, about zero: the thin film then
+        sinks into a curved wall (the trough vane and the static bucket at 1.25 mm stop on the
+        penetration check, docs/validation.md). The normals' gradient is estimated once from the
+        walls' own normals (:func:`sph.walls.wall_curvature`), so bodies must stand still.
     walls : {"adami", "dbc"}
         ``adami``: Adami, Hu & Adams (2012), J. Comput. Phys. 231, 7057 (pressure extrapolated
         from the fluid, with the wall's acceleration); ``dbc``: dynamic boundary particles of
@@ -351,6 +361,7 @@ class Physics:
     shifting: ParticleShifting | None = None
     tensile_control: bool = False
     smooth_walls: bool = False
+    wall_curvature: bool = False
     walls: str = "adami"
     dbc_steps: int = 1
     xsph: float = 0.0
@@ -391,6 +402,8 @@ class Physics:
         _require(not self.tensile_control or self.shifting is not None, "tensile_control needs shifting: it is switched off on and under the free surface that shifting detects")
         _require(isinstance(self.smooth_walls, bool), f"smooth_walls must be true or false (got {self.smooth_walls!r})")
         _require(not self.smooth_walls or self.walls == "adami", "smooth_walls needs walls = 'adami': the dynamic boundary particles of DBC carry no normals")
+        _require(isinstance(self.wall_curvature, bool), f"wall_curvature must be true or false (got {self.wall_curvature!r})")
+        _require(not self.wall_curvature or self.walls == "adami", "wall_curvature needs walls = 'adami': it is a term of their extrapolated pressure")
         _require(self.walls in ("adami", "dbc"), f"walls must be 'adami' or 'dbc' (got {self.walls!r})")
         _require(self.dbc_steps >= 1, f"dbc_steps must be >= 1 (got {self.dbc_steps})")
         _require(0.0 <= self.xsph <= 1.0, f"xsph epsilon must lie in [0, 1] (got {self.xsph})")

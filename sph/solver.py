@@ -36,7 +36,7 @@ from sph.scheme import Scheme
 from sph.settings import Physics
 from sph.shifting import make_shifting_kernels
 from sph.turbulence import make_sps_stress_kernel
-from sph.walls import make_adami_wall_kernel
+from sph.walls import make_adami_wall_kernel, wall_curvature
 
 _INT_MAX = 2**31 - 1
 _EXTRA = "extra:"
@@ -248,6 +248,20 @@ class Solver:
                 self.ref_normal = wp.array(normals, dtype=v3, device=dev)
         else:
             self.wall_normal = dummy_v3
+        # the walls' curvature tensors (the Adami pressure's centripetal term), fixed with the bodies
+        if s.wall_curvature:
+            if s.moving_bodies:
+                raise SceneError("wall_curvature needs bodies that stand still: their curvature is estimated once, in place")
+            diagonal, off_diagonal = np.zeros((self.n, 3)), np.zeros((self.n, 3))
+            first = sc.n_fluid
+            for b in bodies:
+                d, o = wall_curvature(b.positions, b.normals, s.support, 1.0 / s.support)
+                diagonal[first : first + len(d)], off_diagonal[first : first + len(d)] = d, o
+                first += len(d)
+            self.curvature_diagonal = wp.array(diagonal, dtype=v3, device=dev)
+            self.curvature_off_diagonal = wp.array(off_diagonal, dtype=v3, device=dev)
+        else:
+            self.curvature_diagonal = self.curvature_off_diagonal = dummy_v3
         # the arrays that follow the particles when they are sorted
         self._sorted = [self.vel, self.rho, self.mass, self.pid]
         if s.leapfrog:
@@ -260,6 +274,8 @@ class Solver:
             self._sorted.append(self.wall_normal)
             if s.moving_bodies:
                 self._sorted.append(self.ref_normal)
+        if s.wall_curvature:
+            self._sorted += [self.curvature_diagonal, self.curvature_off_diagonal]
         if s.moving_bodies:
             self.ref_pos = wp.array(pos, dtype=wp.vec3d, device=dev)
             self.wall_acc = wp.zeros(self.n, dtype=v3, device=dev)
@@ -373,7 +389,8 @@ class Solver:
         self._loop_positions()
         self._launch(self.k_eos, [self.rho, self.kind, self.press])
         if self.k_wall is not None:
-            self._launch_neighbour_loop(self.k_wall, [self.pos_loop, self.rho, self.press, self.mass, self.volume, self.wall_acc, self.kind, *self._neighbour_args()], 0, self.n_boundary)
+            self._launch_neighbour_loop(self.k_wall, [self.pos_loop, self.rho, self.press, self.mass, self.volume, self.wall_acc, self.kind, self.vel, self.wall_normal, self.curvature_diagonal,
+                                                      self.curvature_off_diagonal, *self._neighbour_args()], 0, self.n_boundary)
         if self.k_correction is not None:
             self._launch_neighbour_loop(self.k_correction, [self.pos_loop, self.vel, self.rho, self.mass, self.kind, *self._neighbour_args(), self.correction], self.n_boundary, self.n)
         if self.k_sps is not None:
@@ -662,6 +679,8 @@ class Solver:
             state["wall_normal"] = self.wall_normal
             if self.scheme.moving_bodies:
                 state["ref_normal"] = self.ref_normal
+        if self.scheme.wall_curvature:
+            state.update(curvature_diagonal=self.curvature_diagonal, curvature_off_diagonal=self.curvature_off_diagonal)
         if self.spawned is not None:  # fluid is created in free slots (inlets, a refined level's interface)
             state["next_pid"] = self.next_pid
         if self.scheme.leapfrog:  # the rates of the last evaluation open the next step
