@@ -42,21 +42,30 @@ BOUNDARY_REGION = wp.constant(1)
 
 
 @wp.func
+def row_cells(cell: int, row: int, reach: int, nx: int, ny: int, nz: int):
+    """(ix, y, z): the x index of ``cell`` and the y and z indices of row ``row`` of the cells
+    within ``reach`` cells of it (rows over (dy, dz) in [-reach, reach]^2, dz = 0 in 2D);
+    y = -1 for a row outside the grid."""
+    width = 2 * reach + 1
+    ix = cell % nx
+    y = (cell // nx) % ny + row % width - reach
+    z = cell // (nx * ny)
+    if nz > 1:
+        z = z + row // width - reach
+    if y < 0 or y >= ny or z < 0 or z >= nz:
+        y = -1
+    return ix, y, z
+
+
+@wp.func
 def neighbour_row(cell: int, row: int, reach: int, region: int, nx: int, ny: int, nz: int, cell_start: wp.array(dtype=int)):
     """Index range [start, end) of the sorted particles of one region (key offset ``region``:
     0 for boundary particles, n_cells for fluid) in row ``row`` of the cells within ``reach``
     cells of ``cell``: rows run over (dy, dz) in [-reach, reach]^2 (2D: dz = 0); each row spans
     the cells ix - reach ... ix + reach, contiguous in memory because the particles are sorted
     by key."""
-    width = 2 * reach + 1
-    ix = cell % nx
-    iy = (cell // nx) % ny
-    iz = cell // (nx * ny)
-    y = iy + row % width - reach
-    z = iz + row // width - reach
-    if nz == 1:
-        z = iz
-    if y < 0 or y >= ny or z < 0 or z >= nz:
+    ix, y, z = row_cells(cell, row, reach, nx, ny, nz)
+    if y < 0:
         return int(0), int(0)
     base = region + nx * (y + ny * z)
     c0 = base + wp.max(ix - reach, 0)
@@ -66,7 +75,7 @@ def neighbour_row(cell: int, row: int, reach: int, region: int, nx: int, ny: int
 
 TRIM_PAD = 0.01
 """Margin [cells] added to the support when a row of cells is trimmed to it
-(:func:`neighbour_row`): the row's ends are found from float32 positions, whose rounding
+(:func:`trimmed_neighbour_row`): the row's ends are found from float32 positions, whose rounding
 (below 1e-3 cells for grids of fewer than 10^4 cells a side) must not drop a cell that holds
 a neighbour the float64 sort put there."""
 
@@ -94,17 +103,10 @@ def trimmed_neighbour_row(cell: int, row: int, reach: int, region: int, nx: int,
     (plus :data:`TRIM_PAD`) as radius no neighbour within the support is dropped, and the pairs
     visited, and their order, are those of the whole row: only candidates the support test
     would reject are skipped (in 3D with cells of edge h about a third of them)."""
-    width = 2 * reach + 1
-    ix = cell % nx
-    iy = (cell // nx) % ny
-    iz = cell // (nx * ny)
-    y = iy + row % width - reach
-    z = iz + row // width - reach
-    gz = float(0.0)
-    if nz == 1:
-        z = iz
-    if y < 0 or y >= ny or z < 0 or z >= nz:
+    ix, y, z = row_cells(cell, row, reach, nx, ny, nz)
+    if y < 0:
         return int(0), int(0)
+    gz = float(0.0)
     if nz > 1:
         gz = slab_gap(u[2], z, nz)
     gy = slab_gap(u[1], y, ny)
