@@ -108,7 +108,7 @@ OUTPUT_DT = 0.05
 ALPHA = 0.0
 """Artificial viscosity coefficient [-]: none, the Riemann fluxes carry the dissipation."""
 PHYSICS = {**bucket_scene.WALL_SETTINGS, "gravity": (0.0, 0.0, 0.0), "riemann": {"wall_limiter": math.inf, "wall_limiter_where": "tension"},
-           "density_diffusion": False, "smooth_walls": True, "density_out": "exclude"}
+           "density_diffusion": False, "smooth_walls": True, "wall_curvature": True, "density_out": "exclude"}
 """The case's deviations from :class:`sph.Physics`' defaults: the bucket cases' walls, made
 smooth (``smooth_walls``: their pressure along their normals), no gravity, spray particles
 stretched out of the density band removed and counted rather than stopping the run
@@ -128,7 +128,12 @@ also pushed where the water's pressure already did, and cost speed: in 2D the sh
 the bucket cases' alpha = 0.1 and delta-SPH; in 3D at jet/dp = 10 0.827 against 0.815 always,
 where the rough walls stopped. Kept to tension it also leaves a stagnation flow alone, where
 applied always it carried part of the wall's load (the jet on a plate read its stagnation
-pressure 16-39 % low, docs/stability.md). Particle shifting stays an option
+pressure 16-39 % low, docs/stability.md). The walls carry the film's centripetal load
+(``wall_curvature``): the water's own pressure is about zero in a film one or two particles
+thick, so without it the trough's film sank into the arc at jet/dp = 10 with the acoustic
+answer kept to tension; with it that run goes through and keeps 0.877 (0.806 at jet/dp = 5,
+against 0.741 without), and the 2D sheet 0.989 and 1.007 at jet/dp = 5 and 10. Particle
+shifting stays an option
 (``physics.shifting``): at jet/dp = 5 it pushed particles of a sheet five particles thick into
 the wall, at 20 it put energy in."""
 NU_WATER = 1.0e-6
