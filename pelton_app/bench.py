@@ -188,8 +188,7 @@ def profile_kernels(device: str, particles: int, h_over_dp: float = 2.0, steps: 
 
     scene, physics = spheric2_scene(spheric2_dp(particles, h_over_dp), h_over_dp)
     solver = Solver(scene, physics.replace(**physics_changes), device=device)
-    solver.run_steps(3)
-    solver._prime()
+    solver.run_steps(3)  # compiled, and the leapfrog primed
     wp.timing_begin(cuda_filter=wp.TIMING_KERNEL)
     for _ in range(steps):
         solver.step()

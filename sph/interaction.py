@@ -99,7 +99,7 @@ def make_interaction_kernel(s: Scheme):
     riemann = s.riemann
     wall_normal_riemann = s.riemann_wall_normal
     smooth_walls = s.smooth_walls
-    wall_normals = s.wall_normals
+    wall_normals = s.pair_normals
     limiter = s.riemann_limiter
     wall_limiter = s.riemann_wall_limiter
     wall_limiter_tension = s.riemann_wall_limiter_tension

@@ -87,6 +87,12 @@ class Scheme:
         curvature)."""
         return self.riemann_wall_normal or self.smooth_walls or self.wall_curvature
 
+    @property
+    def pair_normals(self) -> bool:
+        """Whether the fluid-wall pair terms read the walls' normals (the Riemann walls posed
+        along them, the smooth walls); the walls' curvature needs them in the wall state only."""
+        return self.riemann_wall_normal or self.smooth_walls
+
     @classmethod
     def from_physics(cls, physics: Physics, dim: int, dp: float, moving: bool, tracked: bool, mirror=None) -> "Scheme":
         g = physics.gravity if physics.gravity is not None else ((0.0, -9.81, 0.0) if dim == 2 else (0.0, 0.0, -9.81))

@@ -163,6 +163,7 @@ class Solver:
         # the symplectic step's start-of-step positions hold nothing while the step sorts: the
         # sort gathers through them (24 B a slot saved)
         self.cells = CellList(self.grid, self.n, self.device, scratch=None if s.leapfrog else self.pos_n)
+        self._neighbour_arg_list = None
         self.cpu_threads = 1 if self.device.is_cuda else max(1, cpu_threads or len(os.sched_getaffinity(0)))
         self._pool = ThreadPoolExecutor(self.cpu_threads) if self.cpu_threads > 1 else None
         self._kernels()
@@ -375,8 +376,12 @@ class Solver:
 
     # ------------------------------------------------------------------ the algorithm
     def _neighbour_args(self):
-        g = self.grid
-        return [self.cells.keys, self.cells.cell_start, *g.dims, wp.vec3(*g.lo), 1.0 / g.cell]
+        """The cell list's arrays and the grid (dims, float32 corner, inverse cell edge) that
+        every neighbour loop takes, built once: the grid is fixed for the run."""
+        if self._neighbour_arg_list is None:
+            g = self.grid
+            self._neighbour_arg_list = [self.cells.keys, self.cells.cell_start, *g.dims, wp.vec3(*g.lo), 1.0 / g.cell]
+        return self._neighbour_arg_list
 
     def _loop_positions(self):
         """The float32 positions the neighbour loops read (:mod:`sph.neighbour_loop`), from the
