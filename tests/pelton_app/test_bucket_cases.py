@@ -180,7 +180,7 @@ def test_runner_sweep_from_separate_points_finds_euler_peak():
         eta = float(hydraulic_efficiency(phi, 1.0, beta))
         r = VerifyResult(case="bucket-rotating", metric="m", error=0.0, reference="r", wall_s=1.0, particles=10, steps=5, device="cpu",
                          extras={"efficiency": eta, "euler_efficiency": eta, "outflow_angle_deg": beta, "torque_nm": 1.0, "torque_balance_difference": 0.01 * phi,
-                                 "design_exit_angle_deg": 165.0, "dim": 3, "walls": "adami", "dp": 0.0037, "dj_over_dp": 10.0, "preset": "double-cup",
+                                 "relative_speed_ratio": 1.0 - phi / 10, "design_exit_angle_deg": 165.0, "dim": 3, "walls": "adami", "dp": 0.0037, "dj_over_dp": 10.0, "preset": "double-cup",
                                  "sector": 3, "jet_speed_m_s": 20.0, "pitch_diameter_m": 0.74, "n_buckets": 25})
         points.append(VerifyResult.from_dict(r.to_dict()))
     x = runner.sweep_result(phis, points, "cpu").extras
@@ -188,6 +188,7 @@ def test_runner_sweep_from_separate_points_finds_euler_peak():
     assert x["theory_peak_phi"] == pytest.approx(0.5, abs=0.005)
     assert x["peak_efficiency"] == pytest.approx((1 - math.cos(math.radians(beta))) / 2, rel=1e-9)
     assert x["torque_balance_difference"] == pytest.approx(0.007)
+    assert [p["relative_speed_ratio"] for p in x["points"]] == pytest.approx([1.0 - phi / 10 for phi in phis])
 
 
 @pytest.mark.parametrize("preset", ["double-cup", "klemetsen"])
