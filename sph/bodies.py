@@ -63,6 +63,23 @@ def rotate(v: wp.vec3d, axis: wp.vec3d, angle: wp.float64):
     return v * c + wp.cross(axis, v) * s + axis * (wp.dot(axis, v) * (wp.float64(1.0) - c))
 
 
+@wp.func
+def rotate_symmetric(diagonal: wp.vec3, off_diagonal: wp.vec3, axis: wp.vec3d, angle: wp.float64):
+    """R G R^T of the symmetric G given by its diagonal (xx, yy, zz) and off-diagonal (xy, xz, yz)
+    parts, R the rotation about the unit axis by angle [rad]; returned as the same two parts."""
+    g = wp.mat33d(wp.float64(diagonal[0]), wp.float64(off_diagonal[0]), wp.float64(off_diagonal[1]),
+                  wp.float64(off_diagonal[0]), wp.float64(diagonal[1]), wp.float64(off_diagonal[2]),
+                  wp.float64(off_diagonal[1]), wp.float64(off_diagonal[2]), wp.float64(diagonal[2]))
+    one = wp.float64(1.0)
+    zero = wp.float64(0.0)
+    cx = rotate(wp.vec3d(one, zero, zero), axis, angle)
+    cy = rotate(wp.vec3d(zero, one, zero), axis, angle)
+    cz = rotate(wp.vec3d(zero, zero, one), axis, angle)
+    r = wp.mat33d(cx[0], cy[0], cz[0], cx[1], cy[1], cz[1], cx[2], cy[2], cz[2])  # columns: the turned axes
+    t = r * g * wp.transpose(r)
+    return wp.vec3(wp.vec3d(t[0, 0], t[1, 1], t[2, 2])), wp.vec3(wp.vec3d(t[0, 1], t[0, 2], t[1, 2]))
+
+
 class MotionTables:
     """Device copies of every body's motion tables, flattened: channel 0 is omega, 1-3 are V."""
 
@@ -119,9 +136,17 @@ def body_kinematics(
     turn_normals: int,
     ref_normal: wp.array(dtype=wp.vec3),
     normal: wp.array(dtype=wp.vec3),
+    turn_curvature: int,
+    ref_g_diagonal: wp.array(dtype=wp.vec3),
+    ref_g_off_diagonal: wp.array(dtype=wp.vec3),
+    g_diagonal: wp.array(dtype=wp.vec3),
+    g_off_diagonal: wp.array(dtype=wp.vec3),
+    spin: wp.array(dtype=wp.vec3),
 ):
     """Position, velocity and acceleration of moving boundary particles at t_now + dt_fraction dt
-    (and, with ``turn_normals``, their normals turned with them from ``ref_normal``)."""
+    (with ``turn_normals``, their normals turned with them from ``ref_normal``; with
+    ``turn_curvature``, their curvature tensors G = R G_ref R^T and their body's angular
+    velocity ``spin`` [rad/s], for the wall pressure's centripetal and Coriolis terms)."""
     i = wp.tid()
     b = kind[i]
     if b < 0:
@@ -148,6 +173,11 @@ def body_kinematics(
     wall_acc[i] = wp.vec3(wp.vec3d(ax, ay, az) + alpha * omega_r + omega * omega * wp.cross(a, omega_r))
     if turn_normals != 0:
         normal[i] = wp.vec3(rotate(wp.vec3d(ref_normal[i]), a, theta))
+    if turn_curvature != 0:
+        turned_diagonal, turned_off_diagonal = rotate_symmetric(ref_g_diagonal[i], ref_g_off_diagonal[i], a, theta)
+        g_diagonal[i] = turned_diagonal
+        g_off_diagonal[i] = turned_off_diagonal
+        spin[i] = wp.vec3(a * omega)
 
 
 @wp.kernel

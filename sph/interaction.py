@@ -133,14 +133,18 @@ def make_interaction_kernel(s: Scheme):
             grad_w = d.l_i * grad_w
         wall_pair = not (d.is_fluid and j_fluid)
         n_w = wp.vec3(0.0)  # the wall's normal into the fluid, of a fluid-wall pair seen from either side
+        facing = False  # the fluid is on the side the wall particle's normal points to
         if wp.static(wall_normals):
             if wall_pair:
                 n_w = d.n_i
+                wall_to_fluid = -r_ij
                 if d.is_fluid:
                     n_w = image_vector(d.wall_normal[j], image)
+                    wall_to_fluid = r_ij
+                facing = wp.dot(n_w, wall_to_fluid) > 0.0
         grad_p = grad_w  # the kernel gradient of the pressure and continuity terms
         if wp.static(smooth_walls):  # a smooth wall: its pressure acts along its normal only
-            if wall_pair:
+            if facing:  # (a particle whose normal faces the wall's other side pushes as a rough one)
                 grad_p = wp.dot(grad_w, n_w) * n_w
         v_ij = d.vi - image_vector(d.vel[j], image)
         m_j = d.mass[j]
@@ -175,7 +179,13 @@ def make_interaction_kernel(s: Scheme):
                     fluid_past_wall = -v_ij
                     if d.is_fluid:
                         fluid_past_wall = v_ij
-                    du = -2.0 * wp.dot(fluid_past_wall, n_w)
+                    # a wall particle answers the water on its normal's side only: behind it
+                    # (a thick wall's far rows, whose normals face its other side, or water in
+                    # a step of the lattice below a face particle's tangent plane) du along n_w
+                    # has the wrong sign, and along -n_w it holds water in the steps
+                    du = float(0.0)
+                    if facing:
+                        du = -2.0 * wp.dot(fluid_past_wall, n_w)
                     scale = 1.0
                     eta = float(wall_limiter)
                     if wp.static(wall_limiter_tension):  # where the wall's own pressure pushes, the pair's limiter

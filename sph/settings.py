@@ -115,7 +115,11 @@ class RiemannSolver:
     problem is posed along the wall particle's normal n_w with the fluid's normal velocity
     mirrored in the wall, as Zhang et al. (2017) pose it, so du = 2 (v_w - v_i) . n_w, the
     speed at which the fluid closes on its image: water striking a wall is dissipated, water
-    sliding along it is not (a free-slip wall for the solver's dissipation). ``"own"``: du along
+    sliding along it is not (a free-slip wall for the solver's dissipation). A wall particle
+    answers only the water on its normal's side (n_w . (x_i - x_w) > 0): behind it, the far rows
+    of a filled solid or water in a step of the lattice, du along n_w has the wrong sign, and
+    the acoustic answer pushed water leaving the wall after it (the 2D bucket's film left at
+    1.74 of its relative speed). ``"own"``: du along
     e_ij with the wall particle's own velocity, scaled by :attr:`Physics.wall_viscosity` as the
     artificial viscosity is; with ``wall_viscosity = 0`` the walls then dissipate nothing, and a
     3D jet striking a curved wall at jet/dp = 10 rang with pressures of +-200 kPa next to it
@@ -261,7 +265,11 @@ class Physics:
         volume, normal to a plane wall. The pair forces stay equal and opposite (momentum is
         conserved; their line of action is the normal rather than the line between the pair);
         the viscous terms keep the full gradient, so a wall's friction is what
-        ``wall_viscosity`` gives it.
+        ``wall_viscosity`` gives it. Only water on the side its normal points to sees a wall
+        particle as smooth: a solid filled with particles (a bucket's shell, a splitter's
+        wedge) gives its far rows the normals of its other faces, which may lie along the
+        wetted face, and water pushed along them went through the 2D bucket's wall; for water
+        behind its normal a wall particle pushes along the line between them, as a rough one.
     wall_curvature : bool
         Adami walls only: the extrapolated wall pressure also carries the centripetal load of
         water sliding along a curved wall, rho_f (u_t^T grad n u_t)(n_w . r_wf) summed with eq.
@@ -271,7 +279,8 @@ class Physics:
         a film one or two particles thick is a free surface's, about zero: the thin film then
         sinks into a curved wall (the trough vane and the static bucket at 1.25 mm stop on the
         penetration check, docs/validation.md). The normals' gradient is estimated once from the
-        walls' own normals (:func:`sph.walls.wall_curvature`), so bodies must stand still.
+        walls' own normals (:func:`sph.walls.wall_curvature`) where the bodies stand at the
+        start, and turned with moving bodies, whose frame adds Coriolis' term.
     walls : {"adami", "dbc"}
         ``adami``: Adami, Hu & Adams (2012), J. Comput. Phys. 231, 7057 (pressure extrapolated
         from the fluid, with the wall's acceleration); ``dbc``: dynamic boundary particles of

@@ -251,8 +251,6 @@ class Solver:
             self.wall_normal = dummy_v3
         # the walls' curvature tensors (the Adami pressure's centripetal term), fixed with the bodies
         if s.wall_curvature:
-            if s.moving_bodies:
-                raise SceneError("wall_curvature needs bodies that stand still: their curvature is estimated once, in place")
             diagonal, off_diagonal = np.zeros((self.n, 3)), np.zeros((self.n, 3))
             first = sc.n_fluid
             for b in bodies:
@@ -261,8 +259,14 @@ class Solver:
                 first += len(d)
             self.curvature_diagonal = wp.array(diagonal, dtype=v3, device=dev)
             self.curvature_off_diagonal = wp.array(off_diagonal, dtype=v3, device=dev)
+            if s.moving_bodies:  # estimated in place once, then turned with the bodies
+                self.ref_curvature_diagonal = wp.array(diagonal, dtype=v3, device=dev)
+                self.ref_curvature_off_diagonal = wp.array(off_diagonal, dtype=v3, device=dev)
+                self.wall_spin = wp.zeros(self.n, dtype=v3, device=dev)
         else:
             self.curvature_diagonal = self.curvature_off_diagonal = dummy_v3
+        if not (s.wall_curvature and s.moving_bodies):
+            self.wall_spin = dummy_v3
         # the arrays that follow the particles when they are sorted
         self._sorted = [self.vel, self.rho, self.mass, self.pid]
         if s.leapfrog:
@@ -277,6 +281,8 @@ class Solver:
                 self._sorted.append(self.ref_normal)
         if s.wall_curvature:
             self._sorted += [self.curvature_diagonal, self.curvature_off_diagonal]
+            if s.moving_bodies:
+                self._sorted += [self.ref_curvature_diagonal, self.ref_curvature_off_diagonal, self.wall_spin]
         if s.moving_bodies:
             self.ref_pos = wp.array(pos, dtype=wp.vec3d, device=dev)
             self.wall_acc = wp.zeros(self.n, dtype=v3, device=dev)
@@ -370,9 +376,13 @@ class Solver:
         return [m.times, m.values, m.cumulative, m.start, m.count, m.centre, m.axis]
 
     def _normal_motion_args(self):
-        """The wall normals that turn with moving bodies (the Riemann and smooth walls), or none."""
+        """The wall normals that turn with moving bodies (the Riemann and smooth walls) and the
+        curvature tensors with the bodies' spin (the curved walls' load), or none."""
         turn = self.scheme.wall_normals and self.scheme.moving_bodies
-        return [int(turn), self.ref_normal if turn else self._no_vec3, self.wall_normal if turn else self._no_vec3]
+        args = [int(turn), self.ref_normal if turn else self._no_vec3, self.wall_normal if turn else self._no_vec3]
+        if self.scheme.wall_curvature and self.scheme.moving_bodies:  # and their curvature, with their spin
+            return args + [1, self.ref_curvature_diagonal, self.ref_curvature_off_diagonal, self.curvature_diagonal, self.curvature_off_diagonal, self.wall_spin]
+        return args + [0, *[self._no_vec3] * 5]
 
     # ------------------------------------------------------------------ the algorithm
     def _neighbour_args(self):
@@ -395,7 +405,7 @@ class Solver:
         self._launch(self.k_eos, [self.rho, self.kind, self.press])
         if self.k_wall is not None:
             self._launch_neighbour_loop(self.k_wall, [self.pos_loop, self.rho, self.press, self.mass, self.volume, self.wall_acc, self.kind, self.vel, self.wall_normal, self.curvature_diagonal,
-                                                      self.curvature_off_diagonal, *self._neighbour_args()], 0, self.n_boundary)
+                                                      self.curvature_off_diagonal, self.wall_spin, *self._neighbour_args()], 0, self.n_boundary)
         if self.k_correction is not None:
             self._launch_neighbour_loop(self.k_correction, [self.pos_loop, self.vel, self.rho, self.mass, self.kind, *self._neighbour_args(), self.correction], self.n_boundary, self.n)
         if self.k_sps is not None:
@@ -686,6 +696,8 @@ class Solver:
                 state["ref_normal"] = self.ref_normal
         if self.scheme.wall_curvature:
             state.update(curvature_diagonal=self.curvature_diagonal, curvature_off_diagonal=self.curvature_off_diagonal)
+            if self.scheme.moving_bodies:
+                state.update(ref_curvature_diagonal=self.ref_curvature_diagonal, ref_curvature_off_diagonal=self.ref_curvature_off_diagonal, wall_spin=self.wall_spin)
         if self.spawned is not None:  # fluid is created in free slots (inlets, a refined level's interface)
             state["next_pid"] = self.next_pid
         if self.scheme.leapfrog:  # the rates of the last evaluation open the next step

@@ -25,7 +25,11 @@ g - a_w - (a . n) n for each fluid neighbour, which adds
 to the numerator, G_w = grad n estimated once per wall particle from its neighbours' normals
 (:func:`wall_curvature`). A film of thickness t on a wall of radius R then loads it with about
 rho V^2 t / R, the centripetal load that the water's own pressure, about zero in a film one or
-two particles thick, does not supply.
+two particles thick, does not supply. On a moving body G_w is estimated in place and turned with
+the body, G_w = R G_ref R^T; in the body's frame, where the wall stands still, the water's
+acceleration is that on a fixed wall plus the frame's, a_w, plus Coriolis' 2 omega x u, so the
+term reads (u_t^T G_w u_t - 2 (omega x u_t) . n_w)(n_w . r_wf) with omega the body's angular
+velocity (a rotating bucket's film: 2 omega R / V of the centripetal term, about a tenth).
 
 ``dbc``: dynamic boundary particles (Crespo, Gomez-Gesteira & Dalrymple 2007, CMC 5, 173): wall
 particles solve the continuity equation with their fluid neighbours and take the Tait pressure of
@@ -122,7 +126,8 @@ class WallSums:
 @wp.struct
 class WallData:
     """What a wall-fluid pair reads: the fluid's pressure and density; with the wall's curvature
-    also the fluid's velocity and the wall particle's velocity, normal and curvature."""
+    also the fluid's velocity and the wall particle's velocity, normal, curvature and (on a
+    moving body) its body's angular velocity."""
 
     press: wp.array(dtype=float)
     rho: wp.array(dtype=float)
@@ -131,6 +136,7 @@ class WallData:
     n_w: wp.vec3
     g_diagonal: wp.vec3
     g_off_diagonal: wp.vec3
+    spin: wp.vec3
 
 
 @functools.lru_cache(maxsize=None)
@@ -154,7 +160,10 @@ def make_adami_wall_kernel(s: Scheme):
         if wp.static(curved):
             u = image_vector(d.vel[j], image) - d.v_w
             u_t = u - wp.dot(u, d.n_w) * d.n_w
-            acc.turn += d.rho[j] * w * curvature_form(d.g_diagonal, d.g_off_diagonal, u_t) * wp.dot(d.n_w, r_wf)
+            turn = curvature_form(d.g_diagonal, d.g_off_diagonal, u_t)
+            if wp.static(moving):  # in the body's frame the wall stands still: Coriolis' share
+                turn -= 2.0 * wp.dot(wp.cross(d.spin, u_t), d.n_w)
+            acc.turn += d.rho[j] * w * turn * wp.dot(d.n_w, r_wf)
         return acc
 
     neighbour_loop = make_neighbour_loop(s, wall_pair, own_region=False)
@@ -172,6 +181,7 @@ def make_adami_wall_kernel(s: Scheme):
         wall_normal: wp.array(dtype=wp.vec3),
         g_diagonal: wp.array(dtype=wp.vec3),
         g_off_diagonal: wp.array(dtype=wp.vec3),
+        spin: wp.array(dtype=wp.vec3),
         keys: wp.array(dtype=int),
         cell_start: wp.array(dtype=int),
         nx: int,
@@ -192,11 +202,14 @@ def make_adami_wall_kernel(s: Scheme):
         d.n_w = wp.vec3(0.0)
         d.g_diagonal = wp.vec3(0.0)
         d.g_off_diagonal = wp.vec3(0.0)
+        d.spin = wp.vec3(0.0)
         if wp.static(curved):
             d.v_w = vel[i]
             d.n_w = wall_normal[i]
             d.g_diagonal = g_diagonal[i]
             d.g_off_diagonal = g_off_diagonal[i]
+            if wp.static(moving):
+                d.spin = spin[i]
         sums = WallSums()
         sums.w = float(0.0)
         sums.pw = float(0.0)

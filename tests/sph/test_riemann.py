@@ -117,14 +117,14 @@ def test_free_rotating_patch_keeps_its_momenta_and_never_gains_energy(limiter):
     assert energies[-1] < energies[0]
 
 
-def _particle_over_wall(riemann, velocity, wall_viscosity=0.0, motion=None, density=None):
-    """dv/dt of one fluid particle 0.6 dp above a flat wall of three rows (normal +y), moving at
-    ``velocity`` (of ``density``, rho0 if None), the wall's state extrapolated from it; and the
-    solver."""
+def _particle_over_wall(riemann, velocity, wall_viscosity=0.0, motion=None, density=None, normal=1.0):
+    """dv/dt of one fluid particle 0.6 dp above a flat wall of three rows (normal ``normal`` y),
+    moving at ``velocity`` (of ``density``, rho0 if None), the wall's state extrapolated from it;
+    and the solver."""
     wall = lattice((-0.1, -3 * DP), (0.1, 0.0), DP)
     scene = Scene(dim=2, dp=DP, domain_lo=(-0.2, -0.2), domain_hi=(0.2, 0.2))
     scene.add_fluid(np.array([[0.5 * DP, 0.6 * DP]]), np.array([velocity]), densities=None if density is None else np.array([density]))
-    scene.add_body("wall", wall, np.tile([0.0, 1.0], (len(wall), 1)), motion=motion)
+    scene.add_body("wall", wall, np.tile([0.0, normal], (len(wall), 1)), motion=motion)
     physics = Physics(**INVISCID, riemann=riemann, wall_viscosity=wall_viscosity)
     solver = Solver(scene, physics, device="cpu")
     solver._sort()
@@ -149,6 +149,23 @@ def test_a_wall_dissipates_the_water_that_strikes_it_and_not_the_water_that_slid
     a_own, _ = _particle_over_wall(RiemannSolver(wall="own"), sliding, wall_viscosity=1.0)
     a_plain, _ = _particle_over_wall(none, sliding)
     assert a_own[0] - a_plain[0] < -1.0  # m/s^2 against the motion
+
+
+def test_a_wall_particle_answers_only_the_water_on_its_normals_side():
+    """A thick wall's far rows point their normals to its other side (a bucket's back, a
+    splitter's wedge), and water in a step of the lattice can sit below a face particle's
+    tangent plane: along n_w the closing speed of water there has the wrong sign, and the
+    acoustic answer pushed water leaving the wall after it (the 2D bucket's film left at
+    w2/w1 = 1.74 of its speed, phi = 0). Such a pair takes no dissipation, striking or leaving."""
+    full = RiemannSolver(wall_limiter=math.inf)
+    none = RiemannSolver(limiter=0.0, wall_limiter=0.0)
+    for velocity in ((0.0, -3.0), (0.0, 3.0), (2.0, -1.0)):
+        behind, _ = _particle_over_wall(full, velocity, normal=-1.0)
+        plain, _ = _particle_over_wall(none, velocity, normal=-1.0)
+        np.testing.assert_array_equal(behind, plain)
+    front, _ = _particle_over_wall(full, (0.0, -3.0))
+    plain, _ = _particle_over_wall(none, (0.0, -3.0))
+    assert front[1] - plain[1] > 1.0  # m/s^2: from the normal's side it is pushed back
 
 
 def test_the_walls_normals_turn_with_their_body():

@@ -5,8 +5,9 @@ pushes water only along its normal wherever the water stands over it (with the f
 gradient an inclined one, a staircase on the lattice, also pushes it sideways: its roughness);
 water sliding along it keeps its tangential momentum to round-off, which the full gradient
 does not; the
-pair forces of water and a curved wall stay equal and opposite; the normals turn with a
-moving body without the Riemann solver.
+pair forces of water and a curved wall stay equal and opposite; a wall particle whose normal
+faces away from the water pushes it as a rough one; the normals turn with a moving body
+without the Riemann solver.
 """
 
 import numpy as np
@@ -67,6 +68,22 @@ def test_a_wall_pushes_water_along_its_normal_wherever_it_stands(riemann, tilt):
         np.testing.assert_allclose(smooth @ n, rough @ n, rtol=1e-5)  # the normal push is the same
     if tilt:  # the staircase pushes sideways as well, by about 1 % of its push at rest
         assert max(sideways) > 3e-3, sideways
+
+
+def test_a_wall_particle_whose_normal_faces_away_pushes_as_a_rough_one():
+    """Water on the far side of a wall particle's normal (a thick wall's back rows, whose normals
+    face its other side; a splitter's wedge) is not pushed along that normal, which there may
+    lie along the wetted face: that pair takes the full kernel gradient."""
+    wall, normals = _plane_wall(TILT)
+    x = 0.3 * DP * TANGENT + 0.6 * DP * NORMAL
+    scene = Scene(dim=2, dp=DP, domain_lo=(-0.5, -0.5), domain_hi=(0.5, 0.5))
+    scene.add_fluid(x[None, :], np.zeros((1, 2)), densities=np.array([1005.0]))
+    scene.add_body("wall", wall, -normals)
+    accs = {}
+    for smooth in (False, True):
+        s = _rates(scene, Physics(**INVISCID, smooth_walls=smooth))
+        accs[smooth] = s.acc.numpy()[s.kind.numpy() == -1][0, :2]
+    np.testing.assert_array_equal(accs[True], accs[False])
 
 
 def _sliding_block(smooth):

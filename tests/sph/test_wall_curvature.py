@@ -9,7 +9,7 @@ check that water at rest and the settings that cannot carry the term are left al
 import numpy as np
 import pytest
 
-from sph import ArtificialViscosity, Motion, Physics, Scene, SceneError, SettingsError, Solver
+from sph import ArtificialViscosity, Motion, Physics, Scene, SettingsError, Solver
 from sph.walls import wall_curvature
 
 DP = 0.002
@@ -47,15 +47,16 @@ def _wall_pressure(scene, physics):
 PHYSICS = dict(c0=10.0 * V, viscosity=ArtificialViscosity(0.0), density_diffusion=None, wall_suction="wall_pressure_floored")
 
 
-def _turning_film(speed, curvature=True):
-    """Two rows of water moving at ``speed`` along the inside of a circular wall of three layers."""
+def _turning_film(speed, curvature=True, spin=0.0):
+    """Two rows of water moving at ``speed`` along the inside of a circular wall of three layers
+    (turning counter-clockwise at ``spin`` [rad/s])."""
     count = int(round(2.0 * np.pi * R / DP))
     wall, inward = _rings([R + (k + 0.5) * DP for k in range(3)], count)
     water, towards = _rings([R - 0.5 * DP, R - 1.5 * DP], count)
     along = np.stack([towards[:, 1], -towards[:, 0]], 1)  # counter-clockwise tangent
     scene = Scene(dim=2, dp=DP, domain_lo=(-R - 6 * DP, -R - 6 * DP), domain_hi=(R + 6 * DP, R + 6 * DP))
     scene.add_fluid(water, speed * along)
-    scene.add_body("wall", wall, inward)
+    scene.add_body("wall", wall, inward, motion=Motion.rotation(spin) if spin else None)
     p, x = _wall_pressure(scene, Physics(gravity=(0.0, 0.0, 0.0), wall_curvature=curvature, **PHYSICS))
     first = np.abs(np.linalg.norm(x, axis=1) - (R + 0.5 * DP)) < 0.1 * DP
     return p[first]
@@ -85,6 +86,49 @@ def test_the_load_grows_as_the_square_of_the_speed_and_vanishes_at_rest():
     reads without the option, bit for bit."""
     assert _turning_film(2.0 * V).mean() == pytest.approx(4.0 * _turning_film(V).mean(), rel=1e-4)
     np.testing.assert_array_equal(_turning_film(0.0), _turning_film(0.0, curvature=False))
+
+
+@pytest.mark.parametrize("wall_speed", [0.5 * V, -0.5 * V, V])
+def test_a_turning_wall_loads_its_film_as_a_still_one_under_the_same_flow(wall_speed):
+    """The same water (speed V along the ring) on a ring turning at Omega = wall_speed / R: its
+    acceleration V^2 / R is the wall's Omega^2 R (eq. 27's a_w), plus the relative flow's
+    w^2 / R on the wall standing still in its frame, plus Coriolis' 2 Omega w, w = V - Omega R;
+    the wall's pressure is that of the still ring, within the fitted curvature's error (1 %,
+    as on the cylinders below: the still ring takes all its load from the fit, the turning one
+    part of it from a_w). Without Coriolis' term it would miss 2 Omega w / (V^2 / R) = 0.5,
+    -1.5 and 0 of the load."""
+    still = _turning_film(V)
+    turning = _turning_film(V, spin=wall_speed / R)
+    np.testing.assert_allclose(turning, still, rtol=0.01)
+
+
+def test_a_moving_bodys_curvature_turns_with_it():
+    """After the ring has turned by 1 rad, each wall particle's G still reads -1/r along the
+    ring's tangent at its new place and 0 along the radius (a stale G would read
+    -sin^2(1) / r = -0.71 / r there)."""
+    count = int(round(2.0 * np.pi * R / DP))
+    wall, inward = _rings([R + (k + 0.5) * DP for k in range(3)], count)
+    water, _ = _rings([R - 0.5 * DP], count // 4)
+    scene = Scene(dim=2, dp=DP, domain_lo=(-R - 6 * DP, -R - 6 * DP), domain_hi=(R + 6 * DP, R + 6 * DP))
+    scene.add_fluid(water[: count // 8])
+    spin = 20.0  # rad/s
+    scene.add_body("wall", wall, inward, motion=Motion.rotation(spin))
+    solver = Solver(scene, Physics(gravity=(0.0, 0.0, 0.0), wall_curvature=True, **PHYSICS), device="cpu")
+    solver.t.assign(np.array([1.0 / spin]))
+    solver._move_bodies(0.0)
+    walls = solver.kind.numpy() == 0
+    x = solver.pos.numpy()[walls, :2]
+    d, o = solver.curvature_diagonal.numpy()[walls], solver.curvature_off_diagonal.numpy()[walls]
+    r = np.linalg.norm(x, axis=1)
+    radial = x / r[:, None]
+    tangent = np.stack([-radial[:, 1], radial[:, 0]], 1)
+
+    def form(u):
+        return d[:, 0] * u[:, 0] ** 2 + d[:, 1] * u[:, 1] ** 2 + 2.0 * o[:, 0] * u[:, 0] * u[:, 1]
+
+    np.testing.assert_allclose(form(tangent) * r, -1.0, atol=0.02)
+    np.testing.assert_allclose(form(radial) * r, 0.0, atol=0.02)
+    np.testing.assert_allclose(solver.wall_spin.numpy()[walls], np.tile([0.0, 0.0, spin], (walls.sum(), 1)), rtol=1e-6)
 
 
 def test_curvature_of_cylinders_a_sphere_and_a_plane():
@@ -134,15 +178,8 @@ def test_curvature_of_cylinders_a_sphere_and_a_plane():
 
 
 def test_settings_that_cannot_carry_the_term_are_refused():
-    """DBC walls have no extrapolated pressure; a moving body's curvature would have to move
-    with it."""
+    """DBC walls have no extrapolated pressure."""
     with pytest.raises(SettingsError, match="wall_curvature needs walls = 'adami'"):
         Physics(c0=10.0, walls="dbc", wall_curvature=True)
     with pytest.raises(SettingsError, match="wall_curvature must be true or false"):
         Physics(c0=10.0, wall_curvature=1)
-    scene = Scene(dim=2, dp=DP, domain_lo=(-0.1, -0.1), domain_hi=(0.1, 0.1))
-    scene.add_fluid(np.array([[0.0, 0.01]]))
-    wall = _rows([-0.5 * DP], 10 * DP)
-    scene.add_body("floor", wall, np.tile([0.0, 1.0], (len(wall), 1)), motion=Motion.translation((1.0, 0.0)))
-    with pytest.raises(SceneError, match="wall_curvature needs bodies that stand still"):
-        Solver(scene, Physics(c0=10.0, wall_curvature=True), device="cpu")
