@@ -5,7 +5,7 @@ kept runs (docs/results/bucket-static-3d.jsonl) to docs/figures/bucket_static_3d
 
 A run's scheme is named from its options: the case's own, the vane's film scheme (smooth walls,
 Riemann fluxes, alpha = 0), and that with the curved wall's load; a stopped run is marked at
-its resolution. The observed outflow, 142.4 deg +- 3 (Klemetsen 2010), and the Cp goal 0.03
+its resolution; of runs at one resolution the last kept counts. The observed outflow, 142.4 deg +- 3 (Klemetsen 2010), and the Cp goal 0.03
 are drawn as bands.
 """
 
@@ -38,7 +38,8 @@ def main(argv=None) -> None:
     runs = [json.loads(line) for line in source.read_text().splitlines() if line.strip()]
     fig, (ax_beta, ax_cp) = plt.subplots(1, 2, figsize=(10, 4))
     for name, marker in (("case's scheme", "o"), ("vane's scheme", "s"), ("vane's scheme + curved walls", "^")):
-        ok = sorted((JET_DIAMETER / r["dp"], r) for r in runs if scheme_of(r.get("options", {})) == name and "failed" not in r)
+        latest = {r["dp"]: r for r in runs if scheme_of(r.get("options", {})) == name and "failed" not in r}  # a rerun replaces
+        ok = sorted(((JET_DIAMETER / dp, r) for dp, r in latest.items()), key=lambda pair: pair[0])
         if ok:
             x = [k for k, _ in ok]
             line, = ax_beta.plot(x, [r["outflow_angle_deg"] for _, r in ok], marker=marker, label=name)
