@@ -153,6 +153,7 @@ COLUMNS = {
     "force_jet_N": "force of the water on the bucket along the jet, mean over the last write interval [N] (2D: per metre)",
     "outflow_angle_deg": "deflection of the main outflow from the jet direction, in the section plane [deg]",
     "outflow_spread_deg": "standard deviation of that deflection over the main-flow particles in the exit gate [deg]",
+    "outflow_speed_m_s": "mean speed of the main-flow particles in the exit gate, in the section plane [m/s]",
     "outflow_particles": "main-flow particles in the exit gate [-]",
     "outflow_strays": "particles in the exit gate excluded as strays [-]",
     "fluid_particles": "fluid particles in the domain [-]",
@@ -162,7 +163,8 @@ REFERENCE = "Klemetsen (2010) pressure taps and outflow 142.4 deg +- 3 (Furnes 2
 SUMMARY = "jet in Klemetsen's static bucket (2D section, 3D): Cp(theta), outflow angle, film thickness, force"
 QUANTITIES = {
     "t_s": ("s", False), "force_jet_N": ("N", True), "outflow_angle_deg": ("deg", False), "outflow_spread_deg": ("deg", False),
-    "outflow_particles": ("", False), "outflow_strays": ("", False), "fluid_particles": ("", False),
+    "outflow_particles": ("", False), "outflow_strays": ("", False), "fluid_particles": ("", False), "outflow_speed_m_s": ("m/s", False),
+    "outflow_speed_ratio": ("", False), "force_speed_ratio": ("", False),
     "dp": ("m", False), "jet_speed_m_s": ("m/s", False), "outflow_angle_reference_deg": ("deg", False), "outflow_error_deg": ("deg", False),
     "momentum_flux_N": ("N", True), "force_theory_N": ("N", True), "force_design_theory_N": ("N", True), "error": ("", False),
     "error_half_rho_u2": ("", False), "cp_max": ("", False), "cp_stagnation": ("", False), "force_ratio": ("", False), "force_ratio_design": ("", False),
@@ -319,6 +321,7 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, stl=None, stl_uni
             "force_jet_N": float(force[:dim] @ jet_dir),
             "outflow_angle_deg": out.angle_deg,
             "outflow_spread_deg": out.spread_deg,
+            "outflow_speed_m_s": out.speed,
             "outflow_particles": out.used,
             "outflow_strays": out.excluded,
             "fluid_particles": int(np.count_nonzero(fluid)),
@@ -501,6 +504,11 @@ def _summarise(solver, series, inputs, probe, inlet_profile, device):
     jet_dir = np.array([0.0, -1.0, 0.0])[:dim]
     force = float(solver.body_loads().mean_force("bucket", 0.5 * inputs["t_end"], np.inf)[:dim] @ jet_dir)
     theory = momentum * (1.0 - math.cos(math.radians(beta))) if math.isfinite(beta) else math.nan
+    w2 = series.column("outflow_speed_m_s")[window]
+    speed = float(np.average(w2[ok], weights=n[ok])) if ok.any() else math.nan
+    # the outflow speed over the jet's that the force implies, F = M (1 - k cos beta), with beta
+    # as measured in the gate: below the gate's own ratio where water leaves the cup elsewhere
+    implied = (force / momentum - 1.0) / -math.cos(math.radians(beta)) if math.isfinite(beta) and abs(math.cos(math.radians(beta))) > 1e-3 else math.nan
     design_beta = inputs["design_beta"]
     film = series.stack("film_m")[window].mean(axis=0)
     bins = np.arange(40.0, 206.0, 4.0)
@@ -550,6 +558,8 @@ def _summarise(solver, series, inputs, probe, inlet_profile, device):
             "force_design_theory_N": momentum * (1.0 - math.cos(math.radians(design_beta))),
             "force_ratio": json_number(force / theory) if math.isfinite(theory) else None,
             "force_ratio_design": force / (momentum * (1.0 - math.cos(math.radians(design_beta)))),
+            "outflow_speed_ratio": json_number(speed / core_speed),
+            "force_speed_ratio": json_number(implied),
             "film_theta_deg": probe.station_theta.tolist(),
             "film_thickness_m": [json_number(v) for v in film],
             "fluid_particles": int(np.count_nonzero(final.fluid)),
