@@ -590,23 +590,12 @@ def wetted_faces(solid):
     return (hits | through) & (off_hull > 1e-6 * scale)
 
 
-def _union(first, second, dp):
-    """The lattice particles of two ParticleSets, those of ``first`` kept where both hold one."""
-    from geometry.particles import ParticleSet
-
-    keys = [np.floor(p.positions / dp).astype(np.int64) for p in (first, second)]
-    dim = first.positions.shape[1]
-    view = [np.ascontiguousarray(k).view(np.dtype((np.void, 8 * dim))).ravel() for k in keys]
-    extra = ~np.isin(view[1], view[0])
-    return ParticleSet(*(np.concatenate([a, b[extra]]) for a, b in zip(first, second)))
-
-
 def section_walls(bucket, dp, layers):
     """2D boundary particles of the bucket's section in the jet plane.
 
     The layers beneath the outline of the solid's section, and beneath the wetted curve at the
     full depth ``layers`` dp where the wall is thinner (the back moves out, the wetted curve
-    stays).
+    stays); the particles within ``layers`` dp beneath the wetted curve take its normals.
 
     Parameters
     ----------
@@ -621,18 +610,19 @@ def section_walls(bucket, dp, layers):
     geometry.particles.ParticleSet
         Positions (N, 2) [m], normals into the fluid, volumes dp² [m²].
     """
-    from geometry.particles import boundary_particles_polyline
+    from geometry.particles import boundary_particles_polyline, lattice_union
 
     walls = None
     for ring in bucket.rings:
         ps = boundary_particles_polyline(ring, dp, layers, closed=True, fluid_side="right")
-        walls = ps if walls is None else _union(walls, ps, dp)
-    return _union(walls, boundary_particles_polyline(bucket.wetted_curve, dp, layers, closed=False, fluid_side="left"), dp)
+        walls = ps if walls is None else lattice_union(walls, ps, dp)
+    return lattice_union(boundary_particles_polyline(bucket.wetted_curve, dp, layers, closed=False, fluid_side="left"), walls, dp)
 
 
 def wall_particles(bucket, dp, layers):
     """3D boundary particles of the bucket: the layers inside the solid, and beneath its wetted
-    faces (:func:`wetted_faces`) at the full depth ``layers`` dp where the wall is thinner.
+    faces (:func:`wetted_faces`) at the full depth ``layers`` dp where the wall is thinner; the
+    particles within ``layers`` dp beneath the wetted faces take their normals.
 
     Parameters
     ----------
@@ -647,10 +637,10 @@ def wall_particles(bucket, dp, layers):
     geometry.particles.ParticleSet
         Positions (N, 3) [m], normals into the fluid, volumes dp³ [m³].
     """
-    from geometry.particles import boundary_particles_mesh
+    from geometry.particles import boundary_particles_mesh, lattice_union
 
     solid = bucket.solid
     inside = boundary_particles_mesh(solid, dp, layers, fluid_side="front")
     wet = wetted_faces(solid)
     skin = trimesh.Trimesh(solid.vertices, solid.faces[wet], process=False)
-    return _union(inside, boundary_particles_mesh(skin, dp, layers, fluid_side="front"), dp)
+    return lattice_union(boundary_particles_mesh(skin, dp, layers, fluid_side="front"), inside, dp)

@@ -110,6 +110,30 @@ def _boundary_set(band, dp):
     return ParticleSet(band.positions, band.normals, np.full(len(band.positions), dp**dim))
 
 
+def lattice_union(first, second, dp):
+    """The lattice particles of two :class:`ParticleSet` s of spacing ``dp``, ``first``'s kept
+    (with its normal) where both hold one.
+
+    A solid filled with particles gives each one the normal of its nearest face; passing the
+    layers beneath the wetted surface first gives the rows the water reaches that surface's
+    normals, wherever a back face lies nearer (:mod:`sph.interaction`: a wall particle answers
+    only the water on its normal's side).
+
+    >>> import numpy as np
+    >>> a = ParticleSet(np.array([[0.05, -0.05]]), np.array([[0.0, 1.0]]), np.array([0.01]))
+    >>> b = ParticleSet(np.array([[0.05, -0.05], [0.15, -0.05]]), np.array([[0.0, -1.0], [0.0, -1.0]]), np.full(2, 0.01))
+    >>> lattice_union(a, b, 0.1).normals.tolist()
+    [[0.0, 1.0], [0.0, -1.0]]
+    """
+    keys = [np.floor(p.positions / dp).astype(np.int64) for p in (first, second)]
+    dim = first.positions.shape[1]
+    view = [np.ascontiguousarray(k).view(np.dtype((np.void, 8 * dim))).ravel() for k in keys]
+    extra = ~np.isin(view[1], view[0])
+    # in the lattice's order, whichever way the two sets were built (the sums' order follows it)
+    order = np.lexsort(np.concatenate([keys[0], keys[1][extra]]).T[::-1])
+    return ParticleSet(*(np.concatenate([a, b[extra]])[order] for a, b in zip(first, second)))
+
+
 def boundary_particles_polyline(points, dp, layers, closed=False, fluid_side="left", origin=None):
     """Boundary particles beneath a 2D wall given as a polyline.
 

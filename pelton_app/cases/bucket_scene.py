@@ -134,25 +134,30 @@ def section_walls(bucket, dp, layers):
     Returns
     -------
     geometry.particles.ParticleSet
-        Positions (N, 2) [m], normals into the fluid, volumes [m^2].
+        Positions (N, 2) [m], normals into the fluid (those within ``layers`` dp beneath the
+        wetted curve its own, the rest their nearest face's), volumes [m^2].
     """
     import dataclasses
 
     from geometry import bucket_mesh
-    from geometry.particles import boundary_particles_polyline
+    from geometry.particles import boundary_particles_polyline, lattice_union
 
     if isinstance(bucket, bucket_mesh.MeshBucket):
         return bucket_mesh.section_walls(bucket, dp, layers)
     thick = dataclasses.replace(bucket, wall_thickness=max(bucket.wall_thickness, layers * dp))
     back = thick.cup_curve(thick.wall_thickness)
     if not thick.splitter:
-        outline = np.vstack([thick.cup_curve(), back[::-1]])
+        wetted = thick.cup_curve()
+        outline = np.vstack([wetted, back[::-1]])
     else:
         # both cups and the solid splitter between them: the wetted profile from lip to lip, then
         # the backs of the two cups from the right lip to the splitter plane and on to the left lip
+        wetted = thick.profile()
         right = back[back[:, 0] >= 0.0]
-        outline = np.vstack([thick.profile(), right[::-1], right * np.array([-1.0, 1.0])])
-    return boundary_particles_polyline(outline, dp, layers, closed=True, fluid_side="left")
+        outline = np.vstack([wetted, right[::-1], right * np.array([-1.0, 1.0])])
+    solid = boundary_particles_polyline(outline, dp, layers, closed=True, fluid_side="left")
+    # the rows the water in the cup reaches face it, where the back or the splitter's root is nearer
+    return lattice_union(boundary_particles_polyline(wetted, dp, layers, closed=False, fluid_side="left"), solid, dp)
 
 
 def body_walls(bucket, dp, layers):
@@ -179,12 +184,14 @@ def body_walls(bucket, dp, layers):
     import dataclasses
 
     from geometry import bucket_mesh
-    from geometry.particles import boundary_particles_mesh
+    from geometry.particles import boundary_particles_mesh, lattice_union
 
     if isinstance(bucket, bucket_mesh.MeshBucket):
         return bucket_mesh.wall_particles(bucket, dp, layers)
     thick = dataclasses.replace(bucket, wall_thickness=max(bucket.wall_thickness, layers * dp))
-    return boundary_particles_mesh(thick.solid(), dp, layers, fluid_side="front")
+    solid = boundary_particles_mesh(thick.solid(), dp, layers, fluid_side="front")
+    # the rows the water in the cups reaches face it, where a back face is nearer
+    return lattice_union(boundary_particles_mesh(thick.wetted_surface(), dp, layers, fluid_side="front"), solid, dp)
 
 
 def extruded_walls(bucket, dp, layers, half=False):

@@ -154,6 +154,37 @@ def test_section_walls_lie_beneath_the_wetted_curve_and_the_jet_carries_its_prof
     assert len(column) == round(0.05 / dp) * np.count_nonzero(np.abs(column[:, 1] - column[:, 1].max()) < 1e-12)
 
 
+def test_the_wall_rows_the_water_reaches_face_the_wetted_surface():
+    """Every wall particle within the kernel's reach (4 layers) beneath the wetted surface has a
+    normal pointing towards that surface, though the splitter's root or the cup's back lies
+    nearer some of them (the walls' Riemann problem and smooth walls read them: sph.interaction);
+    deeper particles keep their nearest face's normal. 2D section and 3D solid of the double cup."""
+    import dataclasses
+
+    import trimesh
+
+    from geometry.bucket import double_cup
+
+    b = double_cup(0.037)
+    dp = 0.037 / 10
+    ps = bucket_scene.section_walls(b, dp, 4)
+    profile = b.profile()
+    dense = np.concatenate([np.linspace(profile[i], profile[i + 1], 200) for i in range(len(profile) - 1)])
+    gap = ps.positions[:, None, :] - dense[None, :, :]
+    nearest = np.argmin(np.linalg.norm(gap, axis=2), axis=1)
+    towards = dense[nearest] - ps.positions
+    near = np.linalg.norm(towards, axis=1) < 4 * dp
+    assert near.sum() > 100
+    assert np.all(np.einsum("ij,ij->i", towards[near], ps.normals[near]) > 0.0)
+    dp3 = 0.037 / 6
+    walls = bucket_scene.body_walls(b, dp3, 3)
+    thick = dataclasses.replace(b, wall_thickness=max(b.wall_thickness, 3 * dp3))  # as body_walls thickens it
+    closest, distance, _ = trimesh.proximity.closest_point(thick.wetted_surface(), walls.positions)
+    near = distance < 2 * dp3
+    assert near.sum() > 100
+    assert np.mean(np.einsum("ij,ij->i", closest[near] - walls.positions[near], walls.normals[near]) > 0.0) > 0.99
+
+
 @pytest.mark.parametrize("kwargs, key", [
     ({"phi": 1.2}, "phi"), ({"phi": 0.0, "dim": 3}, "holds the bucket still"), ({"preset": "turgo"}, "preset"), ({"bucket": {"exit_angel": 170.0}}, "exit_angel"),
     ({"dp": 0.02}, "too coarse"), ({"sector": 0}, "sector"), ({"bucket": {"exit_angle": -5.0}}, "bucket"),
@@ -212,17 +243,18 @@ def test_every_documented_preset_of_the_moving_section_stays_in_its_domain_and_r
 
 def test_static_bucket_from_its_stl_gives_the_presets_result(static_2d, tmp_path):
     """Klemetsen's bucket written to STL and run from the file (2D, d_j/dp = 8): its section walls
-    are the preset's lattice points, their normals differ in the seventh digit (float32 STL);
-    the results differ by the scatter that such a perturbation grows to in the jet's chaotic
-    flow (measured: force 6e-5, taps up to 0.015, beta 0.25 deg), well inside the tolerances
-    (0.5 %; 0.03, a tenth of the taps' rise from 0.105 to 0.419; 1 deg)."""
+    are the preset's lattice points in the same order (the layers beneath the wetted curves take
+    those curves' normals, which differ where the mesh's section ends), so the results differ by
+    the scatter that a perturbation grows to in the jet's chaotic flow: c0 changed by 1e-4 moves
+    the force by 1.3-1.4 %, the taps by up to 0.016 and beta by 0.15 deg (measured), inside the
+    tolerances (3 %; 0.03, a tenth of the taps' rise from 0.105 to 0.419; 1 deg)."""
     from geometry.bucket import klemetsen
 
     path = klemetsen().write_stl(tmp_path / "klemetsen.stl")
     mesh = bucket_static.run(dp=COARSE, dim=2, t_end=0.02, stl=str(path))
     a, b = mesh.extras, static_2d.extras
     assert a["stl"] == "klemetsen.stl" and b["stl"] is None
-    assert a["force_jet_N"] == pytest.approx(b["force_jet_N"], rel=0.005)
+    assert a["force_jet_N"] == pytest.approx(b["force_jet_N"], rel=0.03)
     assert a["outflow_angle_deg"] == pytest.approx(b["outflow_angle_deg"], abs=1.0)
     assert np.allclose(a["cp_taps"], b["cp_taps"], atol=0.03)
     assert a["force_design_theory_N"] == pytest.approx(b["force_design_theory_N"], rel=1e-6)  # the exit angle read from the mesh
