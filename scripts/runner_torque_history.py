@@ -1,0 +1,63 @@
+"""Each bucket's axial torque against time in the 3D runner sector, in twenty equal intervals.
+
+    python3 scripts/runner_torque_history.py [ACROSS] [PHI] [DEVICE]
+
+Runs the three-bucket sector (half domain, the case's scheme with spray excluded) at
+d_j/dp = ACROSS (default 6) and speed ratio PHI (default 0.47) on DEVICE (default cpu), and
+appends one JSON line to docs/results/runner-3d-torque-history.jsonl: the interval means of each
+bucket's torque [N m] and the middle bucket's positive and negative work [N m s]. The runner's
+efficiency is the middle bucket's work over one passage period (pelton_app.cases.runner), so a
+negative share late in its passage (water it meets with its back) lowers it.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+
+def main(argv=None) -> None:
+    from pelton_app.cases import bucket_rotating
+    from pelton_app.warp_start import device_name
+    from sph import Solver
+
+    argv = sys.argv[1:] if argv is None else argv
+    across = float(argv[0]) if argv else 6.0
+    phi = float(argv[1]) if len(argv) > 1 else 0.47
+    device = argv[2] if len(argv) > 2 else "cpu"
+    prepared = bucket_rotating.prepare(dp=bucket_rotating.JET_DIAMETER / across, dim=3, phi=phi, sector=3, symmetry_plane=True,
+                                       physics={"density_out": "exclude"}, device=device)
+    solver = Solver(prepared.scene, prepared.physics, device=device)
+    start = time.perf_counter()
+    solver.run(prepared.t_end)
+    wall = time.perf_counter() - start
+    loads = solver.body_loads()
+    edges = np.linspace(0.0, prepared.t_end, 21)
+    record = {"case": "runner-torque-history", "dj_over_dp": across, "phi": phi, "t_end_s": prepared.t_end, "steps": solver.steps, "wall_s": wall,
+              "device": device, "device_name": device_name(device), "interval_s": float(edges[1]), "buckets": {}}
+    for name in loads.names:
+        torque = loads.axial_torque(name)
+        means = []
+        for lo, hi in zip(edges[:-1], edges[1:]):
+            m = (loads.time >= lo) & (loads.time < hi)
+            means.append(float((torque[m] * loads.dt[m]).sum() / max(loads.dt[m].sum(), 1e-300)))
+        record["buckets"][name] = {"torque_nm": means, "work_positive_nms": float((np.maximum(torque, 0.0) * loads.dt).sum()),
+                                   "work_negative_nms": float((np.minimum(torque, 0.0) * loads.dt).sum())}
+    try:
+        record["commit"] = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        record["commit"] = "unknown"
+    out = Path("docs/results/runner-3d-torque-history.jsonl")
+    with out.open("a") as f:
+        f.write(json.dumps(record) + "\n")
+    for name, b in record["buckets"].items():
+        print(name, " ".join(f"{v:6.1f}" for v in b["torque_nm"]), f"  work +{b['work_positive_nms']:.3f} {b['work_negative_nms']:.3f} N m s")
+
+
+if __name__ == "__main__":
+    main()
