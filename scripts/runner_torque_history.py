@@ -1,11 +1,11 @@
 """Each bucket's axial torque against time in the 3D runner sector, in twenty equal intervals.
 
-    python3 scripts/runner_torque_history.py [ACROSS] [PHI] [DEVICE]
+    python3 scripts/runner_torque_history.py [ACROSS] [PHI] [DEVICE] [OUT.jsonl]
 
 Runs the three-bucket sector (half domain, the case's scheme with spray excluded) at
 d_j/dp = ACROSS (default 6) and speed ratio PHI (default 0.47) on DEVICE (default cpu), and
 appends one JSON line to docs/results/runner-3d-torque-history.jsonl: the interval means of each
-bucket's torque [N m] and the middle bucket's positive and negative work [N m s]. The runner's
+bucket's torque [N m] and its positive and negative work [N m s] (or to OUT.jsonl). The runner's
 efficiency is the middle bucket's work over one passage period (pelton_app.cases.runner), so a
 negative share late in its passage (water it meets with its back) lowers it.
 """
@@ -13,6 +13,7 @@ negative share late in its passage (water it meets with its back) lowers it.
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 import time
@@ -49,10 +50,10 @@ def main(argv=None) -> None:
         record["buckets"][name] = {"torque_nm": means, "work_positive_nms": float((np.maximum(torque, 0.0) * loads.dt).sum()),
                                    "work_negative_nms": float((np.minimum(torque, 0.0) * loads.dt).sum())}
     try:
-        record["commit"] = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True).stdout.strip()
+        record["commit"] = os.environ.get("PELTON_COMMIT") or subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         record["commit"] = "unknown"
-    out = Path("docs/results/runner-3d-torque-history.jsonl")
+    out = Path(argv[3] if len(argv) > 3 else "docs/results/runner-3d-torque-history.jsonl")
     with out.open("a") as f:
         f.write(json.dumps(record) + "\n")
     for name, b in record["buckets"].items():
