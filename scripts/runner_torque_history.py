@@ -5,7 +5,8 @@
 Runs the three-bucket sector (half domain, the case's scheme with spray excluded) at
 d_j/dp = ACROSS (default 6) and speed ratio PHI (default 0.47) on DEVICE (default cpu), and
 appends one JSON line to docs/results/runner-3d-torque-history.jsonl: the interval means of each
-bucket's torque [N m] and its positive and negative work [N m s] (or to OUT.jsonl). The runner's
+bucket's torque [N m], its positive and negative work [N m s] and the water it turns [kg]
+against the jet's mass in one passage period (or to OUT.jsonl). The runner's
 efficiency is the middle bucket's work over one passage period (pelton_app.cases.runner), so a
 negative share late in its passage (water it meets with its back) lowers it.
 """
@@ -20,6 +21,10 @@ import time
 from pathlib import Path
 
 import numpy as np
+from scipy.spatial import cKDTree
+
+SAMPLES = 80
+"""Instants at which the water near each bucket is looked for [-]."""
 
 
 def main(argv=None) -> None:
@@ -34,8 +39,19 @@ def main(argv=None) -> None:
     prepared = bucket_rotating.prepare(dp=bucket_rotating.JET_DIAMETER / across, dim=3, phi=phi, sector=3, symmetry_plane=True,
                                        physics={"density_out": "exclude"}, device=device)
     solver = Solver(prepared.scene, prepared.physics, device=device)
+    # the water each bucket turns: the fluid particles found within one kernel support of its
+    # wall particles at one instant or more, sampled every SAMPLES-th of the run
+    support = prepared.physics.h_over_dp * 2.0 * bucket_rotating.JET_DIAMETER / across
+    touched = {}
     start = time.perf_counter()
-    solver.run(prepared.t_end)
+    for k in range(1, SAMPLES + 1):
+        solver.run(prepared.t_end * k / SAMPLES)
+        f = solver.fields()
+        water = f.position[f.fluid]
+        for b in range(len(prepared.scene.bodies)):
+            near, _ = cKDTree(f.position[f.kind == b]).query(water, distance_upper_bound=support)
+            hit = np.isfinite(near)
+            touched.setdefault(b, {}).update(zip(f.pid[f.fluid][hit].tolist(), f.mass[f.fluid][hit].tolist()))
     wall = time.perf_counter() - start
     loads = solver.body_loads()
     edges = np.linspace(0.0, prepared.t_end, 21)
@@ -47,8 +63,11 @@ def main(argv=None) -> None:
         for lo, hi in zip(edges[:-1], edges[1:]):
             m = (loads.time >= lo) & (loads.time < hi)
             means.append(float((torque[m] * loads.dt[m]).sum() / max(loads.dt[m].sum(), 1e-300)))
+        b = loads.names.index(name)
         record["buckets"][name] = {"torque_nm": means, "work_positive_nms": float((np.maximum(torque, 0.0) * loads.dt).sum()),
-                                   "work_negative_nms": float((np.minimum(torque, 0.0) * loads.dt).sum())}
+                                   "work_negative_nms": float((np.minimum(torque, 0.0) * loads.dt).sum()),
+                                   "water_turned_kg": float(sum(touched.get(b, {}).values()))}
+    record["jet_mass_per_pitch_kg"] = jet_mass_per_pitch(prepared, phi)
     try:
         record["commit"] = os.environ.get("PELTON_COMMIT") or subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
@@ -57,7 +76,21 @@ def main(argv=None) -> None:
     with out.open("a") as f:
         f.write(json.dumps(record) + "\n")
     for name, b in record["buckets"].items():
-        print(name, " ".join(f"{v:6.1f}" for v in b["torque_nm"]), f"  work +{b['work_positive_nms']:.3f} {b['work_negative_nms']:.3f} N m s")
+        print(name, " ".join(f"{v:6.1f}" for v in b["torque_nm"]), f"  work +{b['work_positive_nms']:.3f} {b['work_negative_nms']:.3f} N m s",
+              f"  water {b['water_turned_kg']:.4f} kg of a pitch's {record['jet_mass_per_pitch_kg']:.4f}")
+
+
+def jet_mass_per_pitch(prepared, phi):
+    """The jet's mass that one bucket of a whole runner turns in one passage period [kg]: rho Q tau,
+    Q the uniform jet's flow in the half domain (the case's mirror holds the other half) and
+    tau = 2 pi / (z omega) with omega = phi V / R."""
+    from pelton_app.cases import bucket_rotating
+
+    d, v = bucket_rotating.JET_DIAMETER, bucket_rotating.JET_SPEED
+    radius = 0.5 * bucket_rotating.PITCH_RATIO * d
+    z = int(np.ceil(15.0 + 0.5 * bucket_rotating.PITCH_RATIO))
+    tau = 2.0 * np.pi / (z * phi * v / radius)
+    return float(prepared.physics.rho0 * 0.5 * np.pi / 4.0 * d**2 * v * tau)
 
 
 if __name__ == "__main__":
