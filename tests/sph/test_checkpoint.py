@@ -57,9 +57,14 @@ def test_a_stop_request_returns_within_a_step_and_resumes_exactly(tmp_path):
     straight.run(0.04)
     stopped = Solver(scene, physics)
     stopped.run_steps(5)  # every kernel built, so the timing below is the stepping's
-    timer = threading.Timer(0.3, stopped.request_stop)
+    began = time.monotonic()
+    stopped.run_steps(20)
+    per_step = (time.monotonic() - began) / 20
+    # the stop is asked a third of the way through the steps left, however fast the machine
+    delay = per_step * (straight.steps - stopped.steps) / 3.0
+    timer = threading.Timer(delay, stopped.request_stop)
     timer.start()
-    asked = time.monotonic() + 0.3
+    asked = time.monotonic() + delay
     stopped.run(0.04)
     returned = time.monotonic()
     timer.join()
