@@ -145,8 +145,9 @@ def body_kinematics(
 ):
     """Position, velocity and acceleration of moving boundary particles at t_now + dt_fraction dt
     (with ``turn_normals``, their normals turned with them from ``ref_normal``; with
-    ``turn_curvature``, their curvature tensors G = R G_ref R^T and their body's angular
-    velocity ``spin`` [rad/s], for the wall pressure's centripetal and Coriolis terms)."""
+    ``turn_curvature``, their curvature tensors G = R G_ref R^T and each body's angular velocity
+    ``spin`` [rad/s], indexed by body, for the wall pressure's centripetal and Coriolis terms;
+    every particle of a body writes the same value)."""
     i = wp.tid()
     b = kind[i]
     if b < 0:
@@ -177,7 +178,7 @@ def body_kinematics(
         turned_diagonal, turned_off_diagonal = rotate_symmetric(ref_g_diagonal[i], ref_g_off_diagonal[i], a, theta)
         g_diagonal[i] = turned_diagonal
         g_off_diagonal[i] = turned_off_diagonal
-        spin[i] = wp.vec3(a * omega)
+        spin[b] = wp.vec3(a * omega)
 
 
 @wp.kernel

@@ -262,11 +262,11 @@ class Solver:
             if s.moving_bodies:  # estimated in place once, then turned with the bodies
                 self.ref_curvature_diagonal = wp.array(diagonal, dtype=v3, device=dev)
                 self.ref_curvature_off_diagonal = wp.array(off_diagonal, dtype=v3, device=dev)
-                self.wall_spin = wp.zeros(self.n, dtype=v3, device=dev)
+                self.body_spin = wp.zeros(len(bodies), dtype=v3, device=dev)  # each body's angular velocity, set with its motion
         else:
             self.curvature_diagonal = self.curvature_off_diagonal = dummy_v3
         if not (s.wall_curvature and s.moving_bodies):
-            self.wall_spin = dummy_v3
+            self.body_spin = dummy_v3
         # the arrays that follow the particles when they are sorted
         self._sorted = [self.vel, self.rho, self.mass, self.pid]
         if s.leapfrog:
@@ -282,7 +282,7 @@ class Solver:
         if s.wall_curvature:
             self._sorted += [self.curvature_diagonal, self.curvature_off_diagonal]
             if s.moving_bodies:
-                self._sorted += [self.ref_curvature_diagonal, self.ref_curvature_off_diagonal, self.wall_spin]
+                self._sorted += [self.ref_curvature_diagonal, self.ref_curvature_off_diagonal]
         if s.moving_bodies:
             self.ref_pos = wp.array(pos, dtype=wp.vec3d, device=dev)
             self.wall_acc = wp.zeros(self.n, dtype=v3, device=dev)
@@ -381,7 +381,7 @@ class Solver:
         turn = self.scheme.wall_normals and self.scheme.moving_bodies
         args = [int(turn), self.ref_normal if turn else self._no_vec3, self.wall_normal if turn else self._no_vec3]
         if self.scheme.wall_curvature and self.scheme.moving_bodies:  # and their curvature, with their spin
-            return args + [1, self.ref_curvature_diagonal, self.ref_curvature_off_diagonal, self.curvature_diagonal, self.curvature_off_diagonal, self.wall_spin]
+            return args + [1, self.ref_curvature_diagonal, self.ref_curvature_off_diagonal, self.curvature_diagonal, self.curvature_off_diagonal, self.body_spin]
         return args + [0, *[self._no_vec3] * 5]
 
     # ------------------------------------------------------------------ the algorithm
@@ -405,7 +405,7 @@ class Solver:
         self._launch(self.k_eos, [self.rho, self.kind, self.press])
         if self.k_wall is not None:
             self._launch_neighbour_loop(self.k_wall, [self.pos_loop, self.rho, self.press, self.mass, self.volume, self.wall_acc, self.kind, self.vel, self.wall_normal, self.curvature_diagonal,
-                                                      self.curvature_off_diagonal, self.wall_spin, *self._neighbour_args()], 0, self.n_boundary)
+                                                      self.curvature_off_diagonal, self.body_spin, *self._neighbour_args()], 0, self.n_boundary)
         if self.k_correction is not None:
             self._launch_neighbour_loop(self.k_correction, [self.pos_loop, self.vel, self.rho, self.mass, self.kind, *self._neighbour_args(), self.correction], self.n_boundary, self.n)
         if self.k_sps is not None:
@@ -697,7 +697,7 @@ class Solver:
         if self.scheme.wall_curvature:
             state.update(curvature_diagonal=self.curvature_diagonal, curvature_off_diagonal=self.curvature_off_diagonal)
             if self.scheme.moving_bodies:
-                state.update(ref_curvature_diagonal=self.ref_curvature_diagonal, ref_curvature_off_diagonal=self.ref_curvature_off_diagonal, wall_spin=self.wall_spin)
+                state.update(ref_curvature_diagonal=self.ref_curvature_diagonal, ref_curvature_off_diagonal=self.ref_curvature_off_diagonal)
         if self.spawned is not None:  # fluid is created in free slots (inlets, a refined level's interface)
             state["next_pid"] = self.next_pid
         if self.scheme.leapfrog:  # the rates of the last evaluation open the next step

@@ -181,7 +181,7 @@ def make_adami_wall_kernel(s: Scheme):
         wall_normal: wp.array(dtype=wp.vec3),
         g_diagonal: wp.array(dtype=wp.vec3),
         g_off_diagonal: wp.array(dtype=wp.vec3),
-        spin: wp.array(dtype=wp.vec3),
+        spin: wp.array(dtype=wp.vec3),  # each moving body's angular velocity [rad/s], by body index
         keys: wp.array(dtype=int),
         cell_start: wp.array(dtype=int),
         nx: int,
@@ -209,7 +209,7 @@ def make_adami_wall_kernel(s: Scheme):
             d.g_diagonal = g_diagonal[i]
             d.g_off_diagonal = g_off_diagonal[i]
             if wp.static(moving):
-                d.spin = spin[i]
+                d.spin = spin[kind[i]]
         sums = WallSums()
         sums.w = float(0.0)
         sums.pw = float(0.0)

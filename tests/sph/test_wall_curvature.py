@@ -128,7 +128,7 @@ def test_a_moving_bodys_curvature_turns_with_it():
 
     np.testing.assert_allclose(form(tangent) * r, -1.0, atol=0.02)
     np.testing.assert_allclose(form(radial) * r, 0.0, atol=0.02)
-    np.testing.assert_allclose(solver.wall_spin.numpy()[walls], np.tile([0.0, 0.0, spin], (walls.sum(), 1)), rtol=1e-6)
+    np.testing.assert_allclose(solver.body_spin.numpy()[solver.kind.numpy()[walls]], np.tile([0.0, 0.0, spin], (walls.sum(), 1)), rtol=1e-6)
 
 
 def test_curvature_of_cylinders_a_sphere_and_a_plane():
