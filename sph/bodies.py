@@ -70,12 +70,7 @@ def rotate_symmetric(diagonal: wp.vec3, off_diagonal: wp.vec3, axis: wp.vec3d, a
     g = wp.mat33d(wp.float64(diagonal[0]), wp.float64(off_diagonal[0]), wp.float64(off_diagonal[1]),
                   wp.float64(off_diagonal[0]), wp.float64(diagonal[1]), wp.float64(off_diagonal[2]),
                   wp.float64(off_diagonal[1]), wp.float64(off_diagonal[2]), wp.float64(diagonal[2]))
-    one = wp.float64(1.0)
-    zero = wp.float64(0.0)
-    cx = rotate(wp.vec3d(one, zero, zero), axis, angle)
-    cy = rotate(wp.vec3d(zero, one, zero), axis, angle)
-    cz = rotate(wp.vec3d(zero, zero, one), axis, angle)
-    r = wp.mat33d(cx[0], cy[0], cz[0], cx[1], cy[1], cz[1], cx[2], cy[2], cz[2])  # columns: the turned axes
+    r = wp.quat_to_matrix(wp.quat_from_axis_angle(axis, angle))  # the rotation of :func:`rotate`
     t = r * g * wp.transpose(r)
     return wp.vec3(wp.vec3d(t[0, 0], t[1, 1], t[2, 2])), wp.vec3(wp.vec3d(t[0, 1], t[0, 2], t[1, 2]))
 
