@@ -41,7 +41,7 @@ def main(argv=None) -> None:
     solver = Solver(prepared.scene, prepared.physics, device=device)
     # the water each bucket turns: the fluid particles found within one kernel support of its
     # wall particles at one instant or more, sampled every SAMPLES-th of the run
-    support = prepared.physics.h_over_dp * 2.0 * bucket_rotating.JET_DIAMETER / across
+    support = solver.scheme.support
     touched = {}
     start = time.perf_counter()
     for k in range(1, SAMPLES + 1):
@@ -82,15 +82,14 @@ def main(argv=None) -> None:
 
 def jet_mass_per_pitch(prepared, phi):
     """The jet's mass that one bucket of a whole runner turns in one passage period [kg]: rho Q tau,
-    Q the uniform jet's flow in the half domain (the case's mirror holds the other half) and
-    tau = 2 pi / (z omega) with omega = phi V / R."""
-    from pelton_app.cases import bucket_rotating
+    Q the uniform jet's flow in the half domain (the case's mirror holds the other half) and tau
+    the passage period of the case's runner (:func:`analysis.torque.passage_period`)."""
+    from analysis.torque import passage_period
 
-    d, v = bucket_rotating.JET_DIAMETER, bucket_rotating.JET_SPEED
-    radius = 0.5 * bucket_rotating.PITCH_RATIO * d
-    z = int(np.ceil(15.0 + 0.5 * bucket_rotating.PITCH_RATIO))
-    tau = 2.0 * np.pi / (z * phi * v / radius)
-    return float(prepared.physics.rho0 * 0.5 * np.pi / 4.0 * d**2 * v * tau)
+    settings = prepared.settings
+    d, v = settings["jet_diameter"], settings["jet_speed"]
+    omega = phi * v / (0.5 * settings["pitch_ratio"] * d)
+    return float(prepared.physics.rho0 * 0.5 * np.pi / 4.0 * d**2 * v * passage_period(omega, settings["n_buckets"]))
 
 
 if __name__ == "__main__":
