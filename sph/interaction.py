@@ -31,6 +31,7 @@ from sph.terms import (
     riemann_dissipation,
     xsph_velocity,
 )
+from sph.walls import curvature_times
 
 
 @functools.lru_cache(maxsize=None)
@@ -74,6 +75,8 @@ class InteractionData:
     mass: wp.array(dtype=float)
     sps_stress: wp.array(dtype=wp.mat33)
     wall_normal: wp.array(dtype=wp.vec3)
+    g_diagonal: wp.array(dtype=wp.vec3)
+    g_off_diagonal: wp.array(dtype=wp.vec3)
     vi: wp.vec3
     rho_i: float
     p_i: float
@@ -82,6 +85,8 @@ class InteractionData:
     sigma_i: wp.mat33
     is_fluid: bool
     n_i: wp.vec3
+    g_i_diagonal: wp.vec3
+    g_i_off_diagonal: wp.vec3
 
 
 @functools.lru_cache(maxsize=None)
@@ -103,6 +108,7 @@ def make_interaction_kernel(s: Scheme):
     limiter = s.riemann_limiter
     wall_limiter = s.riemann_wall_limiter
     wall_limiter_tension = s.riemann_wall_limiter_tension
+    footprint = s.riemann_wall_footprint
     c0 = s.c0
     rho0 = s.rho0
     weighs = any(g != 0.0 for g in s.gravity)
@@ -133,6 +139,7 @@ def make_interaction_kernel(s: Scheme):
             grad_w = d.l_i * grad_w
         wall_pair = not (d.is_fluid and j_fluid)
         n_w = wp.vec3(0.0)  # the wall's normal into the fluid, of a fluid-wall pair seen from either side
+        n_foot = wp.vec3(0.0)  # the normal at the fluid's footprint on the wall
         facing = False  # the fluid is on the side the wall particle's normal points to
         if wp.static(wall_normals):
             if wall_pair:
@@ -142,6 +149,20 @@ def make_interaction_kernel(s: Scheme):
                     n_w = image_vector(d.wall_normal[j], image)
                     wall_to_fluid = r_ij
                 facing = wp.dot(n_w, wall_to_fluid) > 0.0
+                n_foot = n_w
+                if wp.static(footprint):  # on a curved wall: n_w + G (I + d G)^-1 r ~ n_w + (G - d G^2) r, d = n_w . r
+                    g_diagonal = d.g_i_diagonal
+                    g_off_diagonal = d.g_i_off_diagonal
+                    offset = wall_to_fluid
+                    if d.is_fluid:  # the wall particle's G, seen from its image's side
+                        g_diagonal = d.g_diagonal[j]
+                        g_off_diagonal = d.g_off_diagonal[j]
+                        offset = image_vector(wall_to_fluid, image)
+                    turn = curvature_times(g_diagonal, g_off_diagonal, offset)
+                    turn -= wp.dot(n_w, wall_to_fluid) * curvature_times(g_diagonal, g_off_diagonal, turn)
+                    if d.is_fluid:
+                        turn = image_vector(turn, image)
+                    n_foot = wp.normalize(n_w + turn)
         grad_p = grad_w  # the kernel gradient of the pressure and continuity terms
         if wp.static(smooth_walls):  # a smooth wall: its pressure acts along its normal only
             if facing:  # (a particle whose normal faces the wall's other side pushes as a rough one)
@@ -183,9 +204,11 @@ def make_interaction_kernel(s: Scheme):
                     # (a thick wall's far rows, whose normals face its other side, or water in
                     # a step of the lattice below a face particle's tangent plane) du along n_w
                     # has the wrong sign, and along -n_w it holds water in the steps
+                    # (posed along the normal at the fluid's footprint, water sliding along a
+                    # curved wall does not close on the wall particles ahead of it)
                     du = float(0.0)
                     if facing:
-                        du = -2.0 * wp.dot(fluid_past_wall, n_w)
+                        du = -2.0 * wp.dot(fluid_past_wall, n_foot)
                     scale = 1.0
                     eta = float(wall_limiter)
                     if wp.static(wall_limiter_tension):  # where the wall's own pressure pushes, the pair's limiter
@@ -239,6 +262,8 @@ def make_interaction_kernel(s: Scheme):
         sps_stress: wp.array(dtype=wp.mat33),
         near_surface: wp.array(dtype=int),
         wall_normal: wp.array(dtype=wp.vec3),
+        g_diagonal: wp.array(dtype=wp.vec3),
+        g_off_diagonal: wp.array(dtype=wp.vec3),
         offset: int,
     ):
         i = wp.tid() + offset
@@ -264,10 +289,17 @@ def make_interaction_kernel(s: Scheme):
         d.mass = mass
         d.sps_stress = sps_stress
         d.wall_normal = wall_normal
+        d.g_diagonal = g_diagonal
+        d.g_off_diagonal = g_off_diagonal
         d.n_i = wp.vec3(0.0)
+        d.g_i_diagonal = wp.vec3(0.0)
+        d.g_i_off_diagonal = wp.vec3(0.0)
         if wp.static(wall_normals):
             if not is_fluid:
                 d.n_i = wall_normal[i]
+                if wp.static(footprint):
+                    d.g_i_diagonal = g_diagonal[i]
+                    d.g_i_off_diagonal = g_off_diagonal[i]
         d.vi = vel[i]
         d.rho_i = rho[i]
         d.p_i = press[i]

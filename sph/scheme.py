@@ -88,6 +88,12 @@ class Scheme:
         return self.riemann_wall_normal or self.smooth_walls or self.wall_curvature
 
     @property
+    def riemann_wall_footprint(self) -> bool:
+        """Whether the walls' Riemann problem is posed along the normal at the fluid's footprint,
+        n_w + G r_wf, where the walls' curvature G is known, rather than the wall particle's n_w."""
+        return self.riemann_wall_normal and self.wall_curvature
+
+    @property
     def pair_normals(self) -> bool:
         """Whether the fluid-wall pair terms read the walls' normals (the Riemann walls posed
         along them, the smooth walls); the walls' curvature needs them in the wall state only."""

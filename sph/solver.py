@@ -411,7 +411,7 @@ class Solver:
         if self.k_sps is not None:
             self._launch_neighbour_loop(self.k_sps, [self.pos_loop, self.vel, self.rho, self.mass, self.kind, *self._neighbour_args(), self.sps_stress], self.n_boundary, self.n)
         args = [self.pos_loop, self.vel, self.rho, self.press, self.mass, self.kind, *self._neighbour_args(), self.body_tracked, self.drho, self.acc, self.visc_rate, self.xsph, self.correction, self.sps_stress,
-                self.near_surface, self.wall_normal]
+                self.near_surface, self.wall_normal, self.curvature_diagonal, self.curvature_off_diagonal]
         self._launch_neighbour_loop(self.k_interaction, args, self.n_boundary, self.n)
         if self.scheme.walls == "dbc" or self.scheme.tracked_bodies:
             self._launch_neighbour_loop(self.k_interaction, args, 0, self.n_boundary)

@@ -112,6 +112,15 @@ def curvature_form(diagonal: wp.vec3, off_diagonal: wp.vec3, u: wp.vec3):
             + 2.0 * (off_diagonal[0] * u[0] * u[1] + off_diagonal[1] * u[0] * u[2] + off_diagonal[2] * u[1] * u[2]))
 
 
+@wp.func
+def curvature_times(diagonal: wp.vec3, off_diagonal: wp.vec3, r: wp.vec3):
+    """G r [1/m * m] for the symmetric G given by its diagonal and off-diagonal parts: the change
+    of the wall's normal over the offset r along the wall (G = grad n, tangential)."""
+    return wp.vec3(diagonal[0] * r[0] + off_diagonal[0] * r[1] + off_diagonal[1] * r[2],
+                   off_diagonal[0] * r[0] + diagonal[1] * r[1] + off_diagonal[2] * r[2],
+                   off_diagonal[1] * r[0] + off_diagonal[2] * r[1] + diagonal[2] * r[2])
+
+
 @wp.struct
 class WallSums:
     """The sums of eq. 27 over a wall particle's fluid neighbours f: sum W_wf, sum p_f W_wf,

@@ -168,6 +168,39 @@ def test_a_wall_particle_answers_only_the_water_on_its_normals_side():
     assert front[1] - plain[1] > 1.0  # m/s^2: from the normal's side it is pushed back
 
 
+def _particle_in_ring(riemann, curvature, speed=3.0):
+    """dv/dt (radial outwards, along the ring) of one fluid particle 0.6 dp inside a ring of
+    radius 30 dp and three layers, sliding along it at ``speed`` [m/s]."""
+    radius = 30 * DP
+    count = int(round(2.0 * np.pi * radius / DP))
+    theta = np.arange(count) * 2.0 * np.pi / count
+    wall = np.concatenate([np.stack([r * np.cos(theta), r * np.sin(theta)], 1) for r in radius + (np.arange(3) + 0.5) * DP])
+    scene = Scene(dim=2, dp=DP, domain_lo=(-radius - 6 * DP,) * 2, domain_hi=(radius + 6 * DP,) * 2)
+    scene.add_fluid(np.array([[radius - 0.6 * DP, 0.0]]), np.array([[0.0, speed]]))
+    scene.add_body("wall", wall, -wall / np.linalg.norm(wall, axis=1)[:, None])
+    solver = Solver(scene, Physics(**INVISCID, riemann=riemann, wall_curvature=curvature), device="cpu")
+    solver._sort()
+    solver._evaluate_rates()
+    return solver.acc.numpy()[solver.kind.numpy() == -1][0, :2]
+
+
+def test_water_sliding_along_a_curved_wall_does_not_close_on_the_wall_ahead():
+    """Along a wall particle's own normal, water sliding tangentially over a curved wall closes
+    on every wall particle ahead of it at 2 V sin(delta), delta the angle between their
+    normals, and the acoustic answer brakes it (here 25 m/s^2 at 3 m/s, a particle stopped in
+    0.12 s). With the walls' curvature G known the problem is posed along the normal at the
+    water's footprint, n_w + G (I + d G)^-1 r_t (d = n_w . r_wf the water's height above the
+    wall particle, r_t its offset along it): the brake falls to the residual of the curvature's
+    fit (1 %, test_wall_curvature) and the truncation's, 2 % of it."""
+    full = RiemannSolver(wall_limiter=math.inf)
+    none = RiemannSolver(limiter=0.0, wall_limiter=0.0)
+    brake = _particle_in_ring(full, False) - _particle_in_ring(none, False)
+    assert brake[1] < -20.0  # m/s^2, against the motion
+    footprint = _particle_in_ring(full, True) - _particle_in_ring(none, True)
+    assert abs(footprint[1]) < 0.02 * abs(brake[1])
+    assert abs(footprint[0]) < 0.02 * abs(brake[0])
+
+
 def test_the_walls_normals_turn_with_their_body():
     from sph import Motion
 
