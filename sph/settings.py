@@ -119,7 +119,8 @@ class RiemannSolver:
     answers only the water on its normal's side (n_w . (x_i - x_w) > 0): behind it, the far rows
     of a filled solid or water in a step of the lattice, du along n_w has the wrong sign, and
     the acoustic answer pushed water leaving the wall after it (the 2D bucket's film left at
-    1.74 of its relative speed). ``"own"``: du along
+    1.74 of its relative speed). With :attr:`Physics.wall_curvature` the normal is the one at
+    the water's footprint on the curved wall, not the wall particle's own. ``"own"``: du along
     e_ij with the wall particle's own velocity, scaled by :attr:`Physics.wall_viscosity` as the
     artificial viscosity is; with ``wall_viscosity = 0`` the walls then dissipate nothing, and a
     3D jet striking a curved wall at jet/dp = 10 rang with pressures of +-200 kPa next to it
@@ -280,7 +281,13 @@ class Physics:
         sinks into a curved wall (the trough vane and the static bucket at 1.25 mm stop on the
         penetration check, docs/validation.md). The normals' gradient is estimated once from the
         walls' own normals (:func:`sph.walls.wall_curvature`) where the bodies stand at the
-        start, and turned with moving bodies, whose frame adds Coriolis' term.
+        start, and turned with moving bodies, whose frame adds Coriolis' term. With it the
+        walls' Riemann problem (:class:`RiemannSolver`, ``wall = "normal"``) is posed along the
+        normal at the water's footprint, n_w + G (I + d G)^-1 r_t (d = n_w . r_wf, r_t the
+        water's offset along the wall), to first order in d G, rather than the wall
+        particle's own n_w: along n_w, water sliding along a curved wall closes on every wall
+        particle ahead of it at 2 V sin(delta), delta the angle between the two normals, and
+        the acoustic answer to that brakes it (tests/sph/test_riemann.py).
     walls : {"adami", "dbc"}
         ``adami``: Adami, Hu & Adams (2012), J. Comput. Phys. 231, 7057 (pressure extrapolated
         from the fluid, with the wall's acceleration); ``dbc``: dynamic boundary particles of

@@ -121,6 +121,7 @@ def test_rotating_bucket_torques_agree_and_efficiency_is_bounded():
     assert abs(x["torque_balance_difference"]) < 0.10
     assert 0.0 < x["efficiency"] < 4.0 * 0.47 * 0.53
     assert x["torque_nm"] > 0.0 and x["power_w"] == pytest.approx(x["torque_nm"] * x["omega_rad_s"])
+    assert x["relative_speed_ratio_3d"] == x["relative_speed_ratio"]  # the section has no third component
     # the section says what it is, and how far it lies from Euler with the design beta
     assert x["notices"] == [bucket_rotating.SECTION_NOTICE]
     far = abs(x["efficiency"] / x["euler_efficiency_design"] - 1.0) > bucket_rotating.EFFICIENCY_TOLERANCE
