@@ -126,6 +126,9 @@ COLUMNS = {
     "outflow_angle_deg": "relative outflow angle of the (middle) bucket's main outflow [deg]",
     "outflow_speed_m_s": "relative outflow speed w2 in the section plane [m/s]",
     "outflow_speed_3d_m_s": "relative outflow speed w2 of the same water with its component along the bucket's length (3D; the section plane's in 2D) [m/s]",
+    "outflow_flux_m_s": "sum over the main-flow particles in the gates of their speed through the gate, w . e: their flow through it in particles times gate lengths per second [m/s]",
+    "outflow_angle_flux_deg": "relative outflow angle of the main outflow, each particle weighted by its flow through the gate [deg]",
+    "outflow_speed_flux_m_s": "relative outflow speed (full, 3D) of the main outflow, each particle weighted by its flow through the gate [m/s]",
     "outflow_particles": "main-flow particles in the exit gates [-]",
     "fluid_particles": "fluid particles in the domain [-]",
 }
@@ -135,11 +138,12 @@ REFERENCE = "Euler turbine equation (Furnes 2013, NTNU MSc thesis, §3.1, eq. 3.
 SUMMARY = "buckets on the pitch circle under a jet (2D moving section, 3D rotating bucket): torque, power, efficiency vs Euler, two torque estimates"
 QUANTITIES = {
     "t_s": ("s", False), "torque_Nm": ("N*m", True), "torque_balance_Nm": ("N*m", True), "outflow_angle_deg": ("deg", False),
-    "outflow_speed_m_s": ("m/s", False), "outflow_speed_3d_m_s": ("m/s", False), "outflow_particles": ("", False), "fluid_particles": ("", False),
+    "outflow_speed_m_s": ("m/s", False), "outflow_speed_3d_m_s": ("m/s", False), "outflow_flux_m_s": ("m/s", False),
+    "outflow_angle_flux_deg": ("deg", False), "outflow_speed_flux_m_s": ("m/s", False), "outflow_particles": ("", False), "fluid_particles": ("", False),
     "dp": ("m", False), "phi": ("", False), "jet_speed_m_s": ("m/s", False), "jet_diameter_m": ("m", False), "pitch_diameter_m": ("m", False),
     "omega_rad_s": ("rad/s", False), "speed_rpm": ("rpm", False), "torque_nm": ("N*m", True), "torque_momentum_theory_nm": ("N*m", True),
     "power_w": ("W", True), "jet_power_w": ("W", True), "efficiency": ("", False), "torque_body_nm": ("N*m", True),
-    "torque_balance_nm": ("N*m", True), "torque_balance_difference": ("", False), "relative_speed_ratio": ("", False), "relative_speed_ratio_3d": ("", False),
+    "torque_balance_nm": ("N*m", True), "torque_balance_difference": ("", False), "relative_speed_ratio": ("", False), "relative_speed_ratio_3d": ("", False), "relative_speed_ratio_flux": ("", False), "outflow_angle_flux_deg_mean": ("deg", False),
     "euler_efficiency": ("", False), "euler_efficiency_design": ("", False), "design_exit_angle_deg": ("deg", False),
 }
 """Units of the columns and result keys (pint text) and which are per metre of span in 2D
@@ -391,12 +395,13 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, preset=None, buck
 
     def sample(solver):
         f = solver.fields()
-        out, speed_3d = _relative_outflow(f, layout, b, dp, dim, jet_diameter)
+        out, gate = _relative_outflow(f, layout, b, dp, dim, jet_diameter)
         now = _compact(f, symmetry_plane)
         balance = _balance_torque(previous.get("fields"), now, layout) if previous else math.nan
         previous["fields"] = now
         return {"t_s": solver.time, "torque_Nm": _recent_torque(solver, layout), "torque_balance_Nm": balance, "outflow_angle_deg": out.angle_deg,
-                "outflow_speed_m_s": out.speed, "outflow_speed_3d_m_s": speed_3d, "outflow_particles": out.used, "fluid_particles": int(np.count_nonzero(f.fluid))}
+                "outflow_speed_m_s": out.speed, "outflow_speed_3d_m_s": gate["speed_3d"], "outflow_flux_m_s": gate["flux"],
+                "outflow_angle_flux_deg": gate["angle_flux"], "outflow_speed_flux_m_s": gate["speed_flux"], "outflow_particles": out.used, "fluid_particles": int(np.count_nonzero(f.fluid))}
 
     def summarise(solver, series):
         return _summarise(solver, series, inputs, layout, b, inlet_profile, device)
@@ -416,7 +421,10 @@ def run(dp=None, device="cpu", walls="adami", dim=None, **options):
         ``error``: |η_SPH − η_Euler(β_SPH)| / η_Euler(β_SPH). Extras: ``efficiency``,
         ``torque_nm``, ``power_w``, ``torque_balance_nm``, ``torque_balance_difference``,
         ``outflow_angle_deg`` (relative), ``relative_speed_ratio`` (w₂ / w₁ in the section plane),
-        ``relative_speed_ratio_3d`` (the same water's full relative speed over w₁), ``euler_efficiency``, ``euler_efficiency_design``, ``phi``, ``omega_rad_s`` and the
+        ``relative_speed_ratio_3d`` (the same water's full relative speed over w₁),
+        ``relative_speed_ratio_flux`` and ``outflow_angle_flux_deg_mean`` (the full speed and the
+        angle of the outflow weighted by each particle's flow through the gate, over the run; see
+        :func:`_relative_outflow`), ``euler_efficiency``, ``euler_efficiency_design``, ``phi``, ``omega_rad_s`` and the
         torque history.
     """
     return drive(prepare(dp, device, walls, dim, **options), device)
@@ -561,15 +569,24 @@ def _bucket_frame(x, v, layout, t, k):
 
 
 def _relative_outflow(f, layout, b, dp, dim, d):
-    """Relative outflow of the (middle) bucket: gates past both lips, in the bucket's frame; and
-    the mean full speed of its main flow [m/s], with the component along the bucket's length
-    that the section plane leaves out (3D)."""
-    from analysis.outflow import main_flow, outflow_angle
+    """Relative outflow of the (middle) bucket: gates past both lips, in the bucket's frame.
+
+    Returns the :class:`analysis.outflow.Outflow` of the gates' particles (means over the
+    particles) and a dict of the main flow's ``speed_3d`` (the mean full speed, with the
+    component along the bucket's length that the section plane leaves out) [m/s], ``flux``
+    (the sum of the particles' speeds through the gate, q = w . e with e the gate's normal)
+    [m/s], and ``angle_flux`` [deg] and ``speed_flux`` [m/s], the angle and full speed weighted
+    by q. A particle's count in a gate of length L is its flow through it times L / q, so the
+    particles' mean weights slow water by its longer stay: the cup's late drainage, slow and
+    long in the gate, outweighs the passage's outflow; weighted by q each particle counts as the
+    flow it carries, the mean of the outflow's energy balance.
+    """
+    from analysis.outflow import deflection_angle, main_flow, outflow_angle
 
     x, v = _bucket_frame(f.position[f.fluid], f.velocity[f.fluid], layout, f.time, layout.middle)
     lip = b.lip
     beta = math.radians(b.exit_angle)
-    picked = []
+    picked, through = [], []
     for side in (1.0, -1.0) if b.splitter else (1.0,):
         exit_dir = np.array([side * math.sin(beta), -math.cos(beta)])
         lip_s = np.array([side * lip[0], lip[1]])
@@ -582,11 +599,17 @@ def _relative_outflow(f, layout, b, dp, dim, d):
         mirrored = v[gate].copy()
         mirrored[:, 0] *= side
         picked.append(mirrored)
-    v_gate = np.concatenate(picked)
+        through.append(v[gate, :2] @ exit_dir)
+    v_gate, q = np.concatenate(picked), np.concatenate(through)
     jet_direction, plane_normal = np.array([0.0, -1.0, 0.0])[:dim], None if dim == 2 else (0.0, 0.0, 1.0)
     keep, _ = main_flow(v_gate, jet_direction, plane_normal) if len(v_gate) else (np.zeros(0, bool), None)
-    speed_3d = float(np.linalg.norm(v_gate[keep], axis=1).mean()) if keep.any() else math.nan
-    return outflow_angle(v_gate, jet_direction, plane_normal), speed_3d
+    gate = {"speed_3d": math.nan, "flux": 0.0, "angle_flux": math.nan, "speed_flux": math.nan}
+    if keep.any():
+        speed = np.linalg.norm(v_gate[keep], axis=1)
+        gate.update(speed_3d=float(speed.mean()), flux=float(q[keep].sum()),
+                    angle_flux=float(np.average(deflection_angle(v_gate[keep], jet_direction, plane_normal), weights=q[keep])),
+                    speed_flux=float(np.average(speed, weights=q[keep])))
+    return outflow_angle(v_gate, jet_direction, plane_normal), gate
 
 
 def _balance_torque(before, after, layout):
@@ -659,10 +682,16 @@ def _summarise(solver, series, inputs, layout, b, profile, device):
     mu = series.column("outflow_angle_deg")
     w2 = series.column("outflow_speed_m_s")
     w2_3d = series.column("outflow_speed_3d_m_s")
+    flux = series.column("outflow_flux_m_s")
+    mu_flux = series.column("outflow_angle_flux_deg")
+    w2_flux = series.column("outflow_speed_flux_m_s")
     ok = (n > 0) & np.isfinite(mu) & (t >= (layout.window[0] if dim == 2 else 0.0))
     beta = float(np.average(mu[ok], weights=n[ok])) if ok.any() else math.nan
     speed2 = float(np.average(w2[ok], weights=n[ok])) if ok.any() else math.nan
     speed2_3d = float(np.average(w2_3d[ok], weights=n[ok])) if ok.any() else math.nan
+    flowing = ok & (flux > 0.0) & np.isfinite(w2_flux)
+    speed2_flux = float(np.average(w2_flux[flowing], weights=flux[flowing])) if flowing.any() else math.nan
+    beta_flux = float(np.average(mu_flux[flowing], weights=flux[flowing])) if flowing.any() else math.nan
     theory = float(hydraulic_efficiency(phi, 1.0, beta)) if math.isfinite(beta) else math.nan
     theory_design = float(hydraulic_efficiency(phi, 1.0, b.exit_angle))
     # the bucket held still (phi = 0): its torque against the momentum theory R M (1 - cos beta)
@@ -675,6 +704,7 @@ def _summarise(solver, series, inputs, layout, b, profile, device):
     final = solver.fields()
     relative_speed = speed2 / (vj * (1.0 - phi)) if math.isfinite(speed2) and phi < 1.0 else None
     relative_speed_3d = speed2_3d / (vj * (1.0 - phi)) if math.isfinite(speed2_3d) and phi < 1.0 else None
+    relative_speed_flux = speed2_flux / (vj * (1.0 - phi)) if math.isfinite(speed2_flux) and phi < 1.0 else None
     history = {"t_s": t.tolist(), "torque_Nm": [json_number(v) for v in series.column("torque_Nm")]}
     curves = [{"name": "torque", "title": "Torque on the bucket(s)" + (" per metre of span" if dim == 2 else ""), "x_label": "t [s]",
                "y_label": "T [N·m/m]" if dim == 2 else "T [N·m]",
@@ -690,6 +720,8 @@ def _summarise(solver, series, inputs, layout, b, profile, device):
             "torque_body_nm": compared, "torque_balance_nm": json_number(balance), "torque_balance_difference": json_number(difference),
             "outflow_angle_deg": json_number(beta), "relative_speed_ratio": json_number(relative_speed) if relative_speed is not None else None,
             "relative_speed_ratio_3d": json_number(relative_speed_3d) if relative_speed_3d is not None else None,
+            "relative_speed_ratio_flux": json_number(relative_speed_flux) if relative_speed_flux is not None else None,
+            "outflow_angle_flux_deg_mean": json_number(beta_flux),
             "euler_efficiency": json_number(theory), "euler_efficiency_design": theory_design, "design_exit_angle_deg": b.exit_angle,
             "fluid_particles": int(np.count_nonzero(final.fluid)), "removed": solver.removed, "penetration_worst": solver.penetration_worst,
             "warnings": torque_warnings(relative_speed, d / inputs["dp"], dim, inputs["sector"]),

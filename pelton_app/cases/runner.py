@@ -175,7 +175,8 @@ def sweep_result(phis, results, device, wall_s=None):
     for phi, r in zip(phis, results):
         x = r.extras
         points.append({"phi": phi, "efficiency": x["efficiency"], "euler_efficiency": x["euler_efficiency"], "outflow_angle_deg": x["outflow_angle_deg"],
-                       "relative_speed_ratio": x.get("relative_speed_ratio"), "relative_speed_ratio_3d": x.get("relative_speed_ratio_3d"),
+                       "relative_speed_ratio": x.get("relative_speed_ratio"), "relative_speed_ratio_3d": x.get("relative_speed_ratio_3d"), "relative_speed_ratio_flux": x.get("relative_speed_ratio_flux"),
+                       "outflow_angle_flux_deg": x.get("outflow_angle_flux_deg_mean"),
                        "torque_nm": x["torque_nm"], "torque_balance_difference": x["torque_balance_difference"], "wall_s": r.wall_s, "particles": r.particles,
                        "phi_head": CV * phi, "efficiency_head": CV**2 * x["efficiency"]})
     eta = np.array([p["efficiency"] for p in points])
