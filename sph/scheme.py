@@ -90,7 +90,8 @@ class Scheme:
     @property
     def riemann_wall_footprint(self) -> bool:
         """Whether the walls' Riemann problem is posed along the normal at the fluid's footprint,
-        n_w + G r_wf, where the walls' curvature G is known, rather than the wall particle's n_w."""
+        n_w + (G - d G^2) r_wf with d = n_w . r_wf, where the walls' curvature G is known, rather
+        than the wall particle's n_w."""
         return self.riemann_wall_normal and self.wall_curvature
 
     @property
