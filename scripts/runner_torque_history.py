@@ -14,8 +14,6 @@ negative share late in its passage (water it meets with its back) lowers it.
 from __future__ import annotations
 
 import json
-import os
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -29,6 +27,7 @@ SAMPLES = 80
 
 def main(argv=None) -> None:
     from pelton_app.cases import bucket_rotating
+    from pelton_app.study import code_commit
     from pelton_app.warp_start import device_name
     from sph import Solver
 
@@ -68,10 +67,7 @@ def main(argv=None) -> None:
                                    "work_negative_nms": float((np.minimum(torque, 0.0) * loads.dt).sum()),
                                    "water_turned_kg": float(sum(touched.get(b, {}).values()))}
     record["jet_mass_per_pitch_kg"] = jet_mass_per_pitch(prepared, phi)
-    try:
-        record["commit"] = os.environ.get("PELTON_COMMIT") or subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        record["commit"] = "unknown"
+    record["commit"] = code_commit()
     out = Path(argv[3] if len(argv) > 3 else "docs/results/runner-3d-torque-history.jsonl")
     with out.open("a") as f:
         f.write(json.dumps(record) + "\n")

@@ -31,7 +31,7 @@ from sph.terms import (
     riemann_dissipation,
     xsph_velocity,
 )
-from sph.walls import curvature_times
+from sph.walls import footprint_normal
 
 
 @functools.lru_cache(maxsize=None)
@@ -139,7 +139,7 @@ def make_interaction_kernel(s: Scheme):
             grad_w = d.l_i * grad_w
         wall_pair = not (d.is_fluid and j_fluid)
         n_w = wp.vec3(0.0)  # the wall's normal into the fluid, of a fluid-wall pair seen from either side
-        n_foot = wp.vec3(0.0)  # the normal at the fluid's footprint on the wall
+        wall_to_fluid = wp.vec3(0.0)
         facing = False  # the fluid is on the side the wall particle's normal points to
         if wp.static(wall_normals):
             if wall_pair:
@@ -149,20 +149,6 @@ def make_interaction_kernel(s: Scheme):
                     n_w = image_vector(d.wall_normal[j], image)
                     wall_to_fluid = r_ij
                 facing = wp.dot(n_w, wall_to_fluid) > 0.0
-                n_foot = n_w
-                if wp.static(footprint):  # on a curved wall: n_w + G (I + d G)^-1 r ~ n_w + (G - d G^2) r, d = n_w . r
-                    g_diagonal = d.g_i_diagonal
-                    g_off_diagonal = d.g_i_off_diagonal
-                    offset = wall_to_fluid
-                    if d.is_fluid:  # the wall particle's G, seen from its image's side
-                        g_diagonal = d.g_diagonal[j]
-                        g_off_diagonal = d.g_off_diagonal[j]
-                        offset = image_vector(wall_to_fluid, image)
-                    turn = curvature_times(g_diagonal, g_off_diagonal, offset)
-                    turn -= wp.dot(n_w, wall_to_fluid) * curvature_times(g_diagonal, g_off_diagonal, turn)
-                    if d.is_fluid:
-                        turn = image_vector(turn, image)
-                    n_foot = wp.normalize(n_w + turn)
         grad_p = grad_w  # the kernel gradient of the pressure and continuity terms
         if wp.static(smooth_walls):  # a smooth wall: its pressure acts along its normal only
             if facing:  # (a particle whose normal faces the wall's other side pushes as a rough one)
@@ -208,7 +194,13 @@ def make_interaction_kernel(s: Scheme):
                     # curved wall does not close on the wall particles ahead of it)
                     du = float(0.0)
                     if facing:
-                        du = -2.0 * wp.dot(fluid_past_wall, n_foot)
+                        n_f = n_w
+                        if wp.static(footprint):
+                            if d.is_fluid:  # the wall particle's normal and G, on its image's side
+                                n_f = image_vector(footprint_normal(d.wall_normal[j], image_vector(wall_to_fluid, image), d.g_diagonal[j], d.g_off_diagonal[j]), image)
+                            else:
+                                n_f = footprint_normal(n_w, wall_to_fluid, d.g_i_diagonal, d.g_i_off_diagonal)
+                        du = -2.0 * wp.dot(fluid_past_wall, n_f)
                     scale = 1.0
                     eta = float(wall_limiter)
                     if wp.static(wall_limiter_tension):  # where the wall's own pressure pushes, the pair's limiter

@@ -121,6 +121,18 @@ def curvature_times(diagonal: wp.vec3, off_diagonal: wp.vec3, r: wp.vec3):
                    off_diagonal[1] * r[0] + off_diagonal[2] * r[1] + diagonal[2] * r[2])
 
 
+@wp.func
+def footprint_normal(n_w: wp.vec3, r_wf: wp.vec3, diagonal: wp.vec3, off_diagonal: wp.vec3):
+    """The wall's unit normal at the footprint of the point r_wf [m] from a wall particle of
+    normal n_w and curvature G (its diagonal and off-diagonal parts): n_w + G (I + d G)^-1 r_t
+    to first order in d G, i.e. n_w + (G - d G^2) r_wf with d = n_w . r_wf the point's height
+    above the particle (G is tangential, so G r_wf = G r_t). On a ring of radius R the footprint
+    of a point at height d lies r_t / (R - d) round from the particle, not r_t / R."""
+    turn = curvature_times(diagonal, off_diagonal, r_wf)
+    turn -= wp.dot(n_w, r_wf) * curvature_times(diagonal, off_diagonal, turn)
+    return wp.normalize(n_w + turn)
+
+
 @wp.struct
 class WallSums:
     """The sums of eq. 27 over a wall particle's fluid neighbours f: sum W_wf, sum p_f W_wf,

@@ -581,7 +581,7 @@ def _relative_outflow(f, layout, b, dp, dim, d):
     long in the gate, outweighs the passage's outflow; weighted by q each particle counts as the
     flow it carries, the mean of the outflow's energy balance.
     """
-    from analysis.outflow import deflection_angle, main_flow, outflow_angle
+    from analysis.outflow import main_flow, outflow_angle
 
     x, v = _bucket_frame(f.position[f.fluid], f.velocity[f.fluid], layout, f.time, layout.middle)
     lip = b.lip
@@ -602,12 +602,12 @@ def _relative_outflow(f, layout, b, dp, dim, d):
         through.append(v[gate, :2] @ exit_dir)
     v_gate, q = np.concatenate(picked), np.concatenate(through)
     jet_direction, plane_normal = np.array([0.0, -1.0, 0.0])[:dim], None if dim == 2 else (0.0, 0.0, 1.0)
-    keep, _ = main_flow(v_gate, jet_direction, plane_normal) if len(v_gate) else (np.zeros(0, bool), None)
+    keep, deflection = main_flow(v_gate, jet_direction, plane_normal) if len(v_gate) else (np.zeros(0, bool), None)
     gate = {"speed_3d": math.nan, "flux": 0.0, "angle_flux": math.nan, "speed_flux": math.nan}
     if keep.any():
         speed = np.linalg.norm(v_gate[keep], axis=1)
         gate.update(speed_3d=float(speed.mean()), flux=float(q[keep].sum()),
-                    angle_flux=float(np.average(deflection_angle(v_gate[keep], jet_direction, plane_normal), weights=q[keep])),
+                    angle_flux=float(np.average(deflection[keep], weights=q[keep])),
                     speed_flux=float(np.average(speed, weights=q[keep])))
     return outflow_angle(v_gate, jet_direction, plane_normal), gate
 
