@@ -439,11 +439,13 @@ class ThreeCylinderBucket:
 
     # -- solids ------------------------------------------------------------------------------
 
-    def solid(self):
-        """Watertight solid of the bucket (manifold3d booleans) as a ``trimesh.Trimesh``."""
+    def solid(self, thickness=None):
+        """Watertight solid of the bucket (manifold3d booleans) as a ``trimesh.Trimesh``; walls
+        ``thickness`` [m] deep behind the same wetted surface if given
+        (:func:`geometry.bucket_solid.bucket_solid`)."""
         from geometry.bucket_solid import bucket_solid
 
-        return bucket_solid(self)
+        return bucket_solid(self, thickness)
 
     def wetted_surface(self):
         """Open surface of the cup(s) that the water wets, normals into the fluid."""

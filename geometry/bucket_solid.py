@@ -54,15 +54,15 @@ def _elliptic_cylinder(half_x, half_z, y_lo, y_hi, tolerance):
             .translate((0.0, (y_lo + y_hi) / 2.0, 0.0)))
 
 
-def _wall_section(bucket):
-    """The wall of the first cup; for a splitter also the back that joins the two cups.
+def _wall_section(bucket, thickness):
+    """The wall of the first cup, ``thickness`` [m] deep; for a splitter also the back that joins the two cups.
 
     Behind the splitter the backs of the two cups diverge; the back fills the groove between
     the splitter plane x = 0 and the back of the cup, down to its lowest point, so that the
     bucket has a solid root there as cast buckets do. It starts from the middle of the wall, so
     that it overlaps the wall instead of touching it along the back face.
     """
-    t = bucket.wall_thickness
+    t = thickness
     back_curve = bucket.cup_curve(t)
     wall = _section(np.vstack([bucket.cup_curve(), back_curve[::-1]]))
     if not bucket.splitter:
@@ -93,15 +93,22 @@ def _both_cups(section, bucket):
     return first + first.mirror((1.0, 0.0))
 
 
-def _ellipses(bucket):
-    """Outer and inner elliptic cylinders of a bucket with closed ends."""
-    outer_curve = bucket.cup_curve(bucket.wall_thickness)
-    margin = bucket.width + bucket.wall_thickness
+def _ellipses(bucket, thickness=None):
+    """Outer and inner elliptic cylinders of a bucket with closed ends.
+
+    The inner one, the cups' plan outline, is the design's (semi-axes B/2 + t/2 across and
+    L/2 - t along, with t the bucket's wall thickness); the outer one lies ``thickness`` [m]
+    (t if None) outside it, so that thicker end walls grow outwards and leave the cups alone.
+    """
+    t = bucket.wall_thickness
+    thickness = t if thickness is None else thickness
+    outer_curve = bucket.cup_curve(thickness)
+    margin = bucket.width + thickness
     y_lo, y_hi = outer_curve[:, 1].min() - margin, bucket.cup_curve()[:, 1].max() + margin
-    half_x = bucket.width / 2.0 + bucket.wall_thickness / 2.0
+    half_x = bucket.width / 2.0 + t / 2.0
     centre_x = 0.0 if bucket.splitter else bucket.inlet_edge_x + bucket.width / 2.0
-    t, tol = bucket.wall_thickness, bucket.chord_tolerance
-    outer = _elliptic_cylinder(half_x + t, bucket.length / 2.0, y_lo, y_hi, tol)
+    tol = bucket.chord_tolerance
+    outer = _elliptic_cylinder(half_x + thickness, bucket.length / 2.0 - t + thickness, y_lo, y_hi, tol)
     inner = _elliptic_cylinder(half_x, bucket.length / 2.0 - t, y_lo, y_hi, tol)
     return outer.translate((centre_x, 0.0, 0.0)), inner.translate((centre_x, 0.0, 0.0))
 
@@ -118,13 +125,19 @@ def _check(solid, bucket, what):
     return mesh
 
 
-def bucket_solid(bucket):
+def bucket_solid(bucket, thickness=None):
     """Watertight solid of a bucket.
 
     Parameters
     ----------
     bucket : ThreeCylinderBucket
         The bucket; lengths in metres.
+    thickness : float, optional
+        Thickness of the walls behind the wetted surface [m]; the bucket's ``wall_thickness`` if
+        None. A thicker wall (the boundary layers of a coarse particle spacing) grows outwards
+        everywhere, the end walls included: the cups the water wets are the design's whatever
+        the thickness (:func:`wetted_surface`), and only the outer length grows, by twice the
+        difference.
 
     Returns
     -------
@@ -144,12 +157,15 @@ def bucket_solid(bucket):
     >>> s.is_watertight, round(float(s.volume / (area * b.length)), 4)
     (True, 1.0)
     """
-    wall = _both_cups(_wall_section(bucket), bucket)
+    thickness = bucket.wall_thickness if thickness is None else thickness
+    if not thickness > 0.0:
+        raise GeometryError(f"thickness = {thickness!r} m: a bucket wall must be thicker than zero")
+    wall = _both_cups(_wall_section(bucket, thickness), bucket)
     if not bucket.closed_ends:
         return _check(_extrude(wall, bucket.length), bucket, "solid")
     cavity = _section(bucket.cup_curve())
-    filled = _wall_section(bucket) + cavity
-    outer, inner = _ellipses(bucket)
+    filled = _wall_section(bucket, thickness) + cavity
+    outer, inner = _ellipses(bucket, thickness)
     # Extruded beyond the ellipses, so that the outer ellipse alone sets the length (an end face
     # tangent to it would leave slivers).
     reach = 2.0 * bucket.length

@@ -163,9 +163,10 @@ def section_walls(bucket, dp, layers):
 def body_walls(bucket, dp, layers):
     """3D boundary particles of a bucket's solid, the wall at least ``layers`` spacings thick.
 
-    A preset's wall is thickened to the layers (its wetted surface kept, its back moved out; a
-    closed-ended preset's end walls thicken inwards too); a mesh's layers reach the full depth
-    beneath its wetted faces (:func:`geometry.bucket_mesh.wall_particles`).
+    A preset's wall is thickened to the layers outwards, its end walls too, so that the cups the
+    water wets are the design's at every spacing (:func:`geometry.bucket_solid.bucket_solid`);
+    a mesh's layers reach the full depth beneath its wetted faces
+    (:func:`geometry.bucket_mesh.wall_particles`).
 
     Parameters
     ----------
@@ -181,17 +182,15 @@ def body_walls(bucket, dp, layers):
     geometry.particles.ParticleSet
         Positions (N, 3) [m], normals into the fluid, volumes dp³ [m³].
     """
-    import dataclasses
 
     from geometry import bucket_mesh
     from geometry.particles import boundary_particles_mesh, lattice_union
 
     if isinstance(bucket, bucket_mesh.MeshBucket):
         return bucket_mesh.wall_particles(bucket, dp, layers)
-    thick = dataclasses.replace(bucket, wall_thickness=max(bucket.wall_thickness, layers * dp))
-    solid = boundary_particles_mesh(thick.solid(), dp, layers, fluid_side="front")
+    solid = boundary_particles_mesh(bucket.solid(max(bucket.wall_thickness, layers * dp)), dp, layers, fluid_side="front")
     # the rows the water in the cups reaches face it, where a back face is nearer
-    return lattice_union(boundary_particles_mesh(thick.wetted_surface(), dp, layers, fluid_side="front"), solid, dp)
+    return lattice_union(boundary_particles_mesh(bucket.wetted_surface(), dp, layers, fluid_side="front"), solid, dp)
 
 
 def extruded_walls(bucket, dp, layers, half=False):

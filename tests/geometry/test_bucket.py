@@ -152,3 +152,25 @@ def test_width_defaults_to_3_1_jet_diameters():
     b = ThreeCylinderBucket(0.04, 0.1, 0.06, 0.025, 56.2, 142.0, 0.008, 0.1)
     assert b.width == pytest.approx(0.124)
     assert double_cup(0.2).width == pytest.approx(0.62)
+
+
+@pytest.mark.parametrize("bucket", [double_cup(0.037), dataclasses.replace(klemetsen(), closed_ends=True)], ids=["double-cup", "klemetsen-closed"])
+def test_thicker_walls_grow_outwards_and_leave_the_cups_alone(bucket):
+    """The walls of a coarse particle spacing (3 dp of 6.2 mm behind 3.7 mm of design wall) are
+    added behind the wetted surface, the end walls included: the wetted surface stays on the
+    solid's boundary and the outer length grows by twice the extra thickness."""
+    import trimesh
+
+    t, thick = bucket.wall_thickness, 3 * 0.037 / 6
+    solid = bucket.solid(thick)
+    assert solid.is_watertight and solid.body_count == 1
+    assert solid.extents[2] == pytest.approx(bucket.length + 2 * (thick - t), rel=1e-6)
+    points = bucket.wetted_surface().triangles_center
+    _, distance, _ = trimesh.proximity.closest_point(solid, points)
+    # the facets of the arcs and ellipses meet within the chord tolerance
+    assert distance.max() < 2 * bucket.chord_tolerance
+    # the wall behind the cups' ends is the full thickness deep
+    ends = np.abs(points[:, 2]) > 0.95 * (0.5 * bucket.length - t)
+    assert ends.any()
+    inside = trimesh.proximity.signed_distance(solid, points[ends] - 0.9 * thick * bucket.wetted_surface().face_normals[ends])
+    assert np.all(inside > 0.0)

@@ -160,8 +160,6 @@ def test_the_wall_rows_the_water_reaches_face_the_wetted_surface():
     normal pointing towards that surface, though the splitter's root or the cup's back lies
     nearer some of them (the walls' Riemann problem and smooth walls read them: sph.interaction);
     deeper particles keep their nearest face's normal. 2D section and 3D solid of the double cup."""
-    import dataclasses
-
     import trimesh
 
     from geometry.bucket import double_cup
@@ -179,8 +177,7 @@ def test_the_wall_rows_the_water_reaches_face_the_wetted_surface():
     assert np.all(np.einsum("ij,ij->i", towards[near], ps.normals[near]) > 0.0)
     dp3 = 0.037 / 6
     walls = bucket_scene.body_walls(b, dp3, 3)
-    thick = dataclasses.replace(b, wall_thickness=max(b.wall_thickness, 3 * dp3))  # as body_walls thickens it
-    closest, distance, _ = trimesh.proximity.closest_point(thick.wetted_surface(), walls.positions)
+    closest, distance, _ = trimesh.proximity.closest_point(b.wetted_surface(), walls.positions)
     near = distance < 2 * dp3
     assert near.sum() > 100
     assert np.mean(np.einsum("ij,ij->i", closest[near] - walls.positions[near], walls.normals[near]) > 0.0) > 0.99
