@@ -409,7 +409,8 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, preset=None, buck
     settings = {k: v for k, v in inputs.items() if k not in ("R", "omega", "u", "name", "stl") and not (k == "preset" and v is None)}
     settings.update(bucket_scene.mesh_settings(stl, stl_units, stl_jet_axis, stl_radial_axis, stl_origin))
     settings["t_end"] = layout.t_end
-    return Prepared(name, scene, scheme, layout.t_end, OUTPUT_DT, sample, summarise, settings, memory=previous)
+    return Prepared(name, scene, scheme, layout.t_end, OUTPUT_DT, sample, summarise, settings, memory=previous,
+                    geometry=SimpleNamespace(bucket=b, layout=layout))
 
 
 def run(dp=None, device="cpu", walls="adami", dim=None, **options):

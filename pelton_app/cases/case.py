@@ -171,6 +171,10 @@ class Prepared:
     refinement : pelton_app.cases.refinement.Refinement or None
         A refinement zone: ``scene`` is then the fine level's, and the run steps a
         :class:`sph.vres.RefinedSolver` (:mod:`pelton_app.cases.refinement`).
+    geometry : types.SimpleNamespace or None
+        What the case built the scene from, for scripts that read a run further than its
+        ``sample`` (bucket-rotating: ``bucket`` and the sector's ``layout``); None where a
+        case keeps nothing.
     """
 
     case: str
@@ -184,6 +188,7 @@ class Prepared:
     memory: dict = field(default_factory=dict)
     estimate: Any = None
     refinement: Any = None
+    geometry: Any = None
 
 
 def write_instants(t_end: float, output_every: float) -> list:

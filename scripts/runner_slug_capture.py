@@ -1,0 +1,117 @@
+"""How much of its share of the jet reaches each bucket's cup, and what it leaves with.
+
+    python3 scripts/runner_slug_capture.py [ACROSS] [PHI] [SECTOR] [OUT.jsonl]
+
+Runs the rotating bucket (half domain, the case's scheme with spray excluded) at d_j/dp =
+ACROSS (default 6), speed ratio PHI (default 0.47) and SECTOR buckets (default 3) on the CPU
+and appends one JSON line to docs/results/runner-3d-slug-capture.jsonl (or OUT.jsonl).
+
+In a whole runner every bucket receives the jet between its own cut and the next bucket's, the
+slug rho Q tau of one bucket period tau = 2 pi / (z omega), so its torque impulse over the slug's
+energy is the runner's efficiency. The script follows every jet particle:
+
+* ``ballistic``: the bucket whose cup it would reach first flying straight on at the jet's speed
+  from where it was first seen in the free jet (each of the sector's middle buckets gets one
+  slug this way, the last bucket the jet's tail);
+* ``entered``: the bucket whose cup it entered first in the run, the cup being the box that
+  bounds the bucket's wetted surface, in the bucket's frame, looked at every write instant;
+* per bucket: the particles it should get and those it got (``capture`` = got / should), the
+  torque impulse over the slug's energy (``impulse_over_slug``, the efficiency a runner of such
+  buckets would have), and the mean relative speed of its water in the cup over time over the
+  relative inflow speed V_j (1 - phi);
+* ``exit_energy``: the kinetic energy of each bucket's water at the end over the jet's, in the
+  absolute frame.
+
+What it showed (docs/validation.md, runner): a quarter to a third of each slug never enters the
+cup, and the water that does is slowed in it to a quarter of its relative speed.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+
+def main(argv=None) -> None:
+    from pelton_app.cases import bucket_rotating
+    from pelton_app.study import code_commit
+    from sph import Solver
+
+    argv = sys.argv[1:] if argv is None else argv
+    across = float(argv[0]) if argv else 6.0
+    phi = float(argv[1]) if len(argv) > 1 else 0.47
+    sector = int(argv[2]) if len(argv) > 2 else 3
+    out = Path(argv[3]) if len(argv) > 3 else Path("docs/results/runner-3d-slug-capture.jsonl")
+    d, jet_speed = bucket_rotating.JET_DIAMETER, bucket_rotating.JET_SPEED
+    prepared = bucket_rotating.prepare(dp=d / across, dim=3, phi=phi, sector=sector, symmetry_plane=True, physics={"density_out": "exclude"})
+    layout, bucket = prepared.geometry.layout, prepared.geometry.bucket
+    lo, hi = bucket.wetted_surface().bounds
+    solver = Solver(prepared.scene, prepared.physics)
+    steps = int(round(prepared.t_end / prepared.output_every))
+    entered, first_seen, speed = {}, {}, {k: [] for k in range(sector)}
+    start = time.perf_counter()
+    for k in range(1, steps + 1):
+        solver.run(prepared.t_end * k / steps)
+        f = solver.fields()
+        x_lab, v_lab, pid = f.position[f.fluid], f.velocity[f.fluid], f.pid[f.fluid]
+        free = (x_lab[:, 1] > 0.5 * d) & (v_lab[:, 1] < -0.95 * jet_speed)
+        for q, x in zip(pid[free].tolist(), x_lab[free]):
+            first_seen.setdefault(q, (f.time, x))
+        for j in range(sector):
+            x, w = bucket_rotating._bucket_frame(x_lab, v_lab, layout, f.time, j)
+            cup = np.all((x > lo) & (x < hi), axis=1)
+            for q in pid[cup].tolist():
+                entered.setdefault(q, j)
+            speed[j].append(float(np.linalg.norm(w[cup], axis=1).mean()) if cup.any() else None)
+    f = solver.fields()
+    mass = float(f.mass[f.fluid][0])
+    # straight on from where each particle was first seen in the free jet
+    ids = np.array(sorted(first_seen))
+    t0 = np.array([first_seen[q][0] for q in ids])
+    x0 = np.array([first_seen[q][1] for q in ids])
+    ballistic = np.full(len(ids), -1)
+    for t in np.arange(t0.min(), prepared.t_end + 4.0 * d / jet_speed, 0.05 * d / jet_speed):
+        flying = (ballistic < 0) & (t >= t0)
+        if not flying.any():
+            continue
+        x = x0[flying].copy()
+        x[:, 1] -= jet_speed * (t - t0[flying])
+        for j in range(sector):
+            xb = bucket_rotating._bucket_frame(x, np.zeros_like(x), layout, t, j)[0]
+            hit = np.flatnonzero(flying)[np.all((xb > lo) & (xb < hi), axis=1) & (ballistic[flying] < 0)]
+            ballistic[hit] = j
+    got = np.array([entered.get(q, -1) for q in ids])
+    loads = solver.body_loads()
+    tau = 2.0 * math.pi / (layout.omega * prepared.settings["n_buckets"])
+    rho = solver.physics.rho0
+    slug_energy = 0.5 * rho * math.pi / 4.0 * d**2 * jet_speed**3 * tau
+    ke = 0.5 * (f.velocity[f.fluid] ** 2).sum(axis=1) / (0.5 * jet_speed**2)
+    final_group = np.array([entered.get(q, -1) for q in f.pid[f.fluid].tolist()])
+    buckets = []
+    for j in range(sector):
+        should = int((ballistic == j).sum())
+        impulse = float((loads.axial_torque(layout.bodies[j]) * loads.dt).sum())
+        buckets.append({"bucket": j + 1, "ballistic": should, "entered": int((got == j).sum()),
+                        "of_ballistic_entered": {str(g): int(((ballistic == j) & (got == g)).sum()) for g in range(-1, sector)},
+                        "capture": int(((ballistic == j) & (got == j)).sum()) / should if should else None,
+                        "impulse_Nms": impulse, "impulse_over_slug": impulse * layout.omega / slug_energy,
+                        "exit_energy": float(ke[final_group == j].mean()) if (final_group == j).any() else None,
+                        "cup_relative_speed": [None if s is None else s / (jet_speed * (1.0 - phi)) for s in speed[j]]})
+    record = {"case": "runner-slug-capture", "dj_over_dp": across, "phi": phi, "sector": sector, "n_buckets": prepared.settings["n_buckets"],
+              "slug_particles": rho * math.pi / 4.0 * d**2 * jet_speed * tau / (2.0 * mass), "output_dt_s": prepared.output_every,
+              "buckets": buckets, "steps": solver.steps, "wall_s": time.perf_counter() - start, "device": "cpu", "commit": code_commit()}
+    with out.open("a") as fh:
+        fh.write(json.dumps(record) + "\n")
+    for row in buckets:
+        print(f"bucket {row['bucket']}: should get {row['ballistic']}, got {row['entered']} (capture {row['capture']}), "
+              f"impulse over the slug's energy {row['impulse_over_slug']:.3f}, exit energy {row['exit_energy']}")
+    print(f"{record['wall_s']:.0f} s -> {out}")
+
+
+if __name__ == "__main__":
+    main()
