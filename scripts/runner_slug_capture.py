@@ -22,8 +22,7 @@ energy is the runner's efficiency. The script follows every jet particle:
 * ``exit_energy``: the kinetic energy of each bucket's water at the end over the jet's, in the
   absolute frame.
 
-What it showed (docs/validation.md, runner): a quarter to a third of each slug never enters the
-cup, and the water that does is slowed in it to a quarter of its relative speed.
+The measurements and what they mean: docs/validation.md, "Runner sector (3D)".
 """
 
 from __future__ import annotations
