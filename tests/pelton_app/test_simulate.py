@@ -305,6 +305,10 @@ def test_random_sigint_and_sigkill_with_an_inlet_and_a_moving_body_resume_bit_fo
         if sig == signal.SIGINT and process.returncode == 130 and "stopping after this time step" in stderr:
             assert time.monotonic() - sent < 10.0, "Ctrl-C did not stop the run promptly"
         outcomes.append((sig.name, process.returncode))
+        summary = out / "summary.json"
+        if summary.is_file() and json.loads(summary.read_text()).get("status") == "finished":
+            finished = True  # the run had ended when the signal came: nothing left to resume
+            break
         args = ["--resume", "--out", str(out), "--no-report"]
     if not finished:
         process = spawn(*args, cwd=tmp_path)
