@@ -154,6 +154,10 @@ def _x_displacement(radius, start, end):
     return radius * (math.cos(math.radians(start)) - math.cos(math.radians(end)))
 
 
+#: How closed ends close the cups (:attr:`ThreeCylinderBucket.end_shape`).
+END_SHAPES = ("cylinder", "ellipsoid")
+
+
 @dataclass(frozen=True)
 class ThreeCylinderBucket:
     """A Pelton bucket made of three tangent cylinders; dimensions are validated on construction.
@@ -187,6 +191,13 @@ class ThreeCylinderBucket:
     closed_ends : bool, optional
         Close the cups at both ends with walls of elliptic plan outline (a real bucket); otherwise
         the section is extruded with open ends (the 2D rig of Klemetsen).
+    end_shape : {"cylinder", "ellipsoid"}, optional
+        How closed ends close the cups: ``"cylinder"``, an elliptic cylinder across the
+        opening, keeps the section's full depth up to the end walls; ``"ellipsoid"`` intersects
+        the cups with an ellipsoid whose equator is the same elliptic outline at the rim and
+        whose depth holds the whole section at the bucket's middle, so that the cups grow
+        shallower towards both ends and their backs rise to the rim there, as on a cast bucket
+        whose back does not reach into the jet that the bucket ahead of it still receives.
     chord_tolerance : float, optional
         Largest distance between the facets and the true arcs [m]; 1e-4 d_j if not given.
 
@@ -219,6 +230,7 @@ class ThreeCylinderBucket:
     splitter: bool = False
     closed_ends: bool = False
     chord_tolerance: float | None = None
+    end_shape: str = "cylinder"
 
     def __post_init__(self):
         _positive("jet_diameter", self.jet_diameter)
@@ -247,6 +259,8 @@ class ThreeCylinderBucket:
         if self.chord_tolerance >= min(self.inlet_radius, self.main_radius, self.outlet_radius):
             raise DimensionError(f"chord_tolerance = {self.chord_tolerance:g} m: must be smaller "
                                  "than every radius")
+        if self.end_shape not in END_SHAPES:
+            raise DimensionError(f"end_shape = {self.end_shape!r}: must be one of {', '.join(END_SHAPES)}")
         if self.closed_ends and self.length <= 2.0 * self.wall_thickness:
             raise DimensionError(f"length = {self.length:g} m: closed ends need more than twice "
                                  f"the wall thickness ({2 * self.wall_thickness:g} m)")
@@ -470,6 +484,7 @@ class ThreeCylinderBucket:
             "wall_thickness_m": self.wall_thickness,
             "splitter": self.splitter,
             "closed_ends": self.closed_ends,
+            "end_shape": self.end_shape,
             "inlet_angle_deg": self.inlet_angle,
             "exit_angle_deg": self.exit_angle,
             "arcs": [{"name": a.name, "radius_m": a.radius, "centre_m": a.centre.tolist(),

@@ -108,9 +108,34 @@ def _ellipses(bucket, thickness=None):
     half_x = bucket.width / 2.0 + t / 2.0
     centre_x = 0.0 if bucket.splitter else bucket.inlet_edge_x + bucket.width / 2.0
     tol = bucket.chord_tolerance
+    if bucket.end_shape == "ellipsoid":
+        rim, depth = _rim_and_depth(bucket, half_x, centre_x)
+        outer = _ellipsoid((half_x + thickness, depth + thickness, bucket.length / 2.0 - t + thickness), tol)
+        inner = _ellipsoid((half_x, depth, bucket.length / 2.0 - t), tol)
+        return outer.translate((centre_x, rim, 0.0)), inner.translate((centre_x, rim, 0.0))
     outer = _elliptic_cylinder(half_x + thickness, bucket.length / 2.0 - t + thickness, y_lo, y_hi, tol)
     inner = _elliptic_cylinder(half_x, bucket.length / 2.0 - t, y_lo, y_hi, tol)
     return outer.translate((centre_x, 0.0, 0.0)), inner.translate((centre_x, 0.0, 0.0))
+
+
+#: Margin on the ellipsoidal end's depth over the least that holds the whole section at z = 0.
+ELLIPSOID_DEPTH_MARGIN = 1.02
+
+
+def _rim_and_depth(bucket, half_x, centre_x):
+    """Height of the rim (the section's highest wetted point) [m] and the ellipsoid's semi-axis
+    below it [m]: the least, times :data:`ELLIPSOID_DEPTH_MARGIN`, that holds every point of the
+    wetted section (both cups) inside the ellipse of half-width ``half_x`` at the bucket's middle."""
+    curve = bucket.profile() if bucket.splitter else bucket.cup_curve()
+    rim = float(curve[:, 1].max())
+    across = np.clip(((curve[:, 0] - centre_x) / half_x) ** 2, 0.0, 1.0 - 1e-12)
+    return rim, ELLIPSOID_DEPTH_MARGIN * float(np.max((rim - curve[:, 1]) / np.sqrt(1.0 - across)))
+
+
+def _ellipsoid(semi_axes, tolerance):
+    """Solid ellipsoid centred on the origin with the given semi-axes (x, y, z) [m]."""
+    unit = manifold3d.Manifold.sphere(1.0, circular_segments=_segments(max(semi_axes), tolerance))
+    return unit.scale(tuple(float(a) for a in semi_axes))
 
 
 def _check(solid, bucket, what):

@@ -1,11 +1,13 @@
 """How much of its share of the jet reaches each bucket's cup, and what it leaves with.
 
-    python3 scripts/runner_slug_capture.py [ACROSS] [PHI] [SECTOR] [OUT.jsonl] [DEVICE]
+    python3 scripts/runner_slug_capture.py [ACROSS] [PHI] [SECTOR] [OUT.jsonl] [DEVICE] [OPTIONS]
 
 Runs the rotating bucket (half domain, the case's scheme with spray excluded) at d_j/dp =
 ACROSS (default 6), speed ratio PHI (default 0.47) and SECTOR buckets (default 3) on DEVICE
 (default cpu; cuda for a GPU) and appends one JSON line to
-docs/results/runner-3d-slug-capture.jsonl (or OUT.jsonl).
+docs/results/runner-3d-slug-capture.jsonl (or OUT.jsonl). OPTIONS, a JSON object, are further
+options of :func:`pelton_app.cases.bucket_rotating.prepare` (e.g. '{"bucket": {"end_shape":
+"ellipsoid"}}').
 
 In a whole runner every bucket receives the jet between its own cut and the next bucket's, the
 slug rho Q tau of one bucket period tau = 2 pi / (z omega), so its torque impulse over the slug's
@@ -64,8 +66,10 @@ def main(argv=None) -> None:
     sector = int(argv[2]) if len(argv) > 2 else 3
     out = Path(argv[3]) if len(argv) > 3 else Path("docs/results/runner-3d-slug-capture.jsonl")
     device = argv[4] if len(argv) > 4 else "cpu"
+    options = json.loads(argv[5]) if len(argv) > 5 else {}
     d, jet_speed = bucket_rotating.JET_DIAMETER, bucket_rotating.JET_SPEED
-    prepared = bucket_rotating.prepare(dp=d / across, device=device, dim=3, phi=phi, sector=sector, symmetry_plane=True, physics={"density_out": "exclude"})
+    prepared = bucket_rotating.prepare(dp=d / across, device=device, dim=3, phi=phi, sector=sector, symmetry_plane=True,
+                                       **{"physics": {"density_out": "exclude"}, **options})
     layout, bucket = prepared.geometry.layout, prepared.geometry.bucket
     lo, hi = bucket.wetted_surface().bounds
     solver = Solver(prepared.scene, prepared.physics, device=device)
@@ -145,7 +149,7 @@ def main(argv=None) -> None:
                                            "relative_speed_over_w1": float(np.linalg.norm(face_w[j][face[j] == k], axis=1).mean() / (jet_speed * (1.0 - phi)))
                                            if (face[j] == k).any() else None} for k, name in enumerate(EXIT_FACES)},
                         "cup_relative_speed": [None if s is None else s / (jet_speed * (1.0 - phi)) for s in speed[j]]})
-    record = {"case": "runner-slug-capture", "dj_over_dp": across, "phi": phi, "sector": sector, "n_buckets": prepared.settings["n_buckets"],
+    record = {"case": "runner-slug-capture", "dj_over_dp": across, "phi": phi, "sector": sector, "options": options, "n_buckets": prepared.settings["n_buckets"],
               "slug_particles": rho * math.pi / 4.0 * d**2 * jet_speed * tau / (2.0 * mass), "output_dt_s": prepared.output_every,
               "buckets": buckets, "steps": solver.steps, "wall_s": time.perf_counter() - start, "device": device, "device_name": device_name(device), "commit": code_commit()}
     with out.open("a") as fh:
