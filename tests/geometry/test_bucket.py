@@ -174,3 +174,30 @@ def test_thicker_walls_grow_outwards_and_leave_the_cups_alone(bucket):
     assert ends.any()
     inside = trimesh.proximity.signed_distance(solid, points[ends] - 0.9 * thick * bucket.wetted_surface().face_normals[ends])
     assert np.all(inside > 0.0)
+
+
+def test_ellipsoidal_ends_keep_the_middle_section_and_make_the_cups_shallower_towards_the_ends():
+    """end_shape = "ellipsoid": the wetted section at the bucket's middle is the three-cylinder
+    section (within the facets' chord tolerance), and the cups' bottom rises towards the ends,
+    reaching the rim's height at the elliptic outline."""
+    b = dataclasses.replace(double_cup(0.037), end_shape="ellipsoid")
+    solid, wetted = b.solid(), b.wetted_surface()
+    assert solid.is_watertight and solid.body_count == 1
+    rim = b.profile()[:, 1].max()
+    inner_end = b.length / 2 - b.wall_thickness
+
+    def lowest(z, surface=wetted):
+        """The cups' lowest point in the section z = const [m]."""
+        return surface.section(plane_origin=[0.0, 0.0, z], plane_normal=[0.0, 0.0, 1.0]).vertices[:, 1].min()
+
+    middle_depth = lowest(0.0, double_cup(0.037).wetted_surface())
+    assert lowest(0.0) == pytest.approx(middle_depth, abs=0.02 * (rim - middle_depth))
+    depths = [rim - lowest(f * inner_end) for f in (0.0, 0.6, 0.8, 0.95)]
+    assert all(a > b for a, b in zip(depths[1:], depths[2:])) and depths[-1] < 0.4 * depths[0]
+    thick = b.solid(3 * 0.037 / 6)
+    assert thick.is_watertight and thick.extents[2] == pytest.approx(b.length + 2 * (3 * 0.037 / 6 - b.wall_thickness), rel=1e-6)
+
+
+def test_an_unknown_end_shape_is_named():
+    with pytest.raises(DimensionError, match="end_shape"):
+        dataclasses.replace(double_cup(0.037), end_shape="sphere")
