@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 
 import numpy as np
 
@@ -117,6 +118,8 @@ def run_bench(device: str = "cpu", particles: int = 100_000, h_over_dp: float = 
     scene, physics = spheric2_scene(dp, h_over_dp)
     physics = physics.replace(**physics_changes)
     solver = Solver(scene, physics, device=device)
+    if wp.get_device(device).is_cuda:  # compile the solver's kernels side by side, not one by one at first launch
+        wp.force_load(device=device, max_workers=os.cpu_count() or 1)
     solver.run_steps(5)  # compiles, captures the step graph on CUDA, settles the first steps
     wall0, steps0 = solver.wall_s, solver.steps
     if steps is None:
@@ -144,6 +147,8 @@ def run_bench(device: str = "cpu", particles: int = 100_000, h_over_dp: float = 
         "simulated_s": float(solver.time),
         "cells_per_support": physics.cells_per_support,
         "trim_rows": physics.trim_rows,
+        "row_masks": solver.scheme.row_masks,
+        "fast_math": solver.scheme.fast_math,
         "reference_particle_steps_per_s": reference,
         "reference": reference_what,
         "ratio_to_reference": float(rate / reference),

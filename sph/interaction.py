@@ -18,7 +18,7 @@ import warp as wp
 from sph.eos import tait_functions
 from sph.kernels import kernel_functions
 from sph.kinds import FLUID, INLET_FIRST, REMOVED
-from sph.neighbour_loop import BOUNDARY_REGION, FLUID_REGION, make_neighbour_loop
+from sph.neighbour_loop import BOUNDARY_REGION, FLUID_REGION, contiguous_float, contiguous_vec3, make_neighbour_loop
 from sph.scheme import Scheme
 from sph.terms import (
     continuity,
@@ -153,11 +153,12 @@ def make_interaction_kernel(s: Scheme):
         if wp.static(smooth_walls):  # a smooth wall: its pressure acts along its normal only
             if facing:  # (a particle whose normal faces the wall's other side pushes as a rough one)
                 grad_p = wp.dot(grad_w, n_w) * n_w
-        v_ij = d.vi - image_vector(d.vel[j], image)
-        m_j = d.mass[j]
-        rho_j = d.rho[j]
+        v_ij = d.vi - image_vector(contiguous_vec3(d.vel, j), image)
+        m_j = contiguous_float(d.mass, j)
+        rho_j = contiguous_float(d.rho, j)
+        p_j = contiguous_float(d.press, j)
         if wp.static(riemann):
-            jump = d.press[j] - d.p_i  # p_j - p_i less its hydrostatic part
+            jump = p_j - d.p_i  # p_j - p_i less its hydrostatic part
             if wp.static(weighs):
                 jump += rho0 * wp.dot(gravity, r_ij)
             rho_ij = 0.5 * (d.rho_i + rho_j)
@@ -170,7 +171,6 @@ def make_interaction_kernel(s: Scheme):
                 if wp.static(fourtakas):
                     rho_h = hydrostatic_density_difference(rho0_over_c0sq, gravity, r_ij)
                 acc.d_rho += density_diffusion(ddt_coef, d.rho_i, rho_j, rho_h, m_j, f, r2, eta2)
-        p_j = d.press[j]
         p_i = d.p_i_pair
         visc = float(1.0)
         if wall_pair:  # a fluid-wall pair, seen from either side
@@ -230,7 +230,7 @@ def make_interaction_kernel(s: Scheme):
 
     neighbour_loop = make_neighbour_loop(s, interaction_pair)
 
-    @wp.kernel(module="unique", enable_backward=False)
+    @wp.kernel(module="unique", enable_backward=False, module_options={"fast_math": s.fast_math})
     def interaction(
         pos: wp.array(dtype=wp.vec3),  # float32 (sph.neighbour_loop)
         vel: wp.array(dtype=wp.vec3),

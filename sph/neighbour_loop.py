@@ -41,6 +41,20 @@ BOUNDARY_REGION = wp.constant(1)
 """Region index of the boundary particles: sort keys from 0."""
 
 
+@wp.func_native("return a.data[j];")
+def contiguous_vec3(a: wp.array(dtype=wp.vec3), j: int) -> wp.vec3:
+    """Element j of a contiguous array (every array of a :class:`sph.Solver`), read without
+    the stride and negative-index arithmetic of ``a[j]``: in the neighbour loops that
+    arithmetic is a third of the instructions spent on a candidate."""
+    ...
+
+
+@wp.func_native("return a.data[j];")
+def contiguous_float(a: wp.array(dtype=float), j: int) -> float:
+    """Element j of a contiguous float array, as :func:`contiguous_vec3`."""
+    ...
+
+
 @wp.func
 def row_cells(cell: int, row: int, reach: int, nx: int, ny: int, nz: int):
     """(ix, y, z): the x index of ``cell`` and the y and z indices of row ``row`` of the cells
@@ -123,6 +137,10 @@ def trimmed_neighbour_row(cell: int, row: int, reach: int, region: int, nx: int,
     return cell_start[base + c0], cell_start[base + c1 + 1]
 
 
+MASK_BITS = 32
+"""Candidates tested per pass of a row with ``Physics.row_masks``: the bits of the mask."""
+
+
 def n_rows(dim: int, reach: int) -> int:
     """Rows of cells a particle searches: 2 reach + 1 in 2D, (2 reach + 1)^2 in 3D."""
     return (2 * reach + 1) ** (dim - 1)
@@ -138,6 +156,7 @@ def _make_loops(s: Scheme, pair, mirror: bool, own_region: bool):
     mirror_images, near, separation, _, _ = s.mirror
     images = mirror_images if mirror else 1
     trim = s.trim_rows
+    masks = s.row_masks
 
     @wp.func
     def same_particle(i: int, j: int):
@@ -153,6 +172,44 @@ def _make_loops(s: Scheme, pair, mirror: bool, own_region: bool):
         if r2 >= support2:
             return acc
         return pair(acc, ctx, j, image, region, r_ij, r2)
+
+    @wp.func
+    def candidate_separation(i: int, xi: wp.vec3, near_plane: bool, c: int, pos: wp.array(dtype=wp.vec3)):
+        """r_ij of candidate c = j images + image (the self-pair's image 0 included: the
+        caller excludes it)."""
+        j = c // wp.static(images)
+        if wp.static(images == 1):
+            return xi - contiguous_vec3(pos, j)
+        return separation(xi, contiguous_vec3(pos, j), c - j * wp.static(images), False, near_plane)
+
+    @wp.func
+    def masked_row(i: int, xi: wp.vec3, near_plane: bool, start: int, end: int, region: int, acc: Any, ctx: Any, pos: wp.array(dtype=wp.vec3)):
+        """The pairs of one row of candidates [start, end) in two passes (``Physics.row_masks``):
+        candidates c = j images + image, MASK_BITS at a time, are tested and those within the
+        support marked in a mask (i's own image 0 unmarked); then the marked ones are visited,
+        lowest bit first, so the pairs and their order are those of the one-pass loop."""
+        first = start * wp.static(images)
+        stop = end * wp.static(images)
+        for chunk in range(first, stop, wp.static(MASK_BITS)):
+            within = wp.uint32(0)
+            bit = wp.uint32(1)
+            for c in range(chunk, wp.min(stop, chunk + wp.static(MASK_BITS))):
+                r_ij = candidate_separation(i, xi, near_plane, c, pos)
+                if wp.dot(r_ij, r_ij) < wp.static(support2):
+                    within = within | bit
+                bit = bit << wp.uint32(1)
+            if wp.static(own_region):
+                own = i * wp.static(images) - chunk
+                if own >= 0 and own < wp.static(MASK_BITS):
+                    within = within & ~(wp.uint32(1) << wp.uint32(own))
+            while within != wp.uint32(0):
+                rest = within & (within - wp.uint32(1))
+                c = chunk + wp.bit_count((within ^ rest) - wp.uint32(1))  # the lowest marked bit
+                within = rest
+                j = c // wp.static(images)
+                r_ij = candidate_separation(i, xi, near_plane, c, pos)
+                acc = pair(acc, ctx, j, c - j * wp.static(images), region, r_ij, wp.dot(r_ij, r_ij))
+        return acc
 
     @wp.func
     def cell_loop(
@@ -186,10 +243,13 @@ def _make_loops(s: Scheme, pair, mirror: bool, own_region: bool):
                     start, end = trimmed_neighbour_row(cell, row, reach, n_cells * (1 - region), nx, ny, nz, cell_start, u, radius)
                 else:
                     start, end = neighbour_row(cell, row, reach, n_cells * (1 - region), nx, ny, nz, cell_start)
-                for j in range(start, end):
-                    for image in range(wp.static(images)):
-                        r_ij = separation(xi, pos[j], image, same_particle(i, j), near_plane)
-                        acc = visit(acc, ctx, j, image, region, r_ij, wp.dot(r_ij, r_ij))
+                if wp.static(masks):
+                    acc = masked_row(i, xi, near_plane, start, end, region, acc, ctx, pos)
+                else:
+                    for j in range(start, end):
+                        for image in range(wp.static(images)):
+                            r_ij = separation(xi, contiguous_vec3(pos, j), image, same_particle(i, j), near_plane)
+                            acc = visit(acc, ctx, j, image, region, r_ij, wp.dot(r_ij, r_ij))
         return acc
 
     @wp.func

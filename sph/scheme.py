@@ -79,6 +79,8 @@ class Scheme:
     riemann_wall_limiter_tension: bool = False  # the walls' limiter only where the wall's pressure is <= 0
     smooth_walls: bool = False  # fluid-wall pressure and continuity terms along the wall normals
     trim_rows: bool = False  # the neighbour loops' rows of cells trimmed to the support
+    row_masks: bool = False  # each row's neighbours marked first, their pairs evaluated after
+    fast_math: bool = False  # the interaction kernel compiled for CUDA with fast math
     wall_curvature: bool = False  # Adami wall pressure with the centripetal load of curved walls
 
     @property
@@ -101,7 +103,11 @@ class Scheme:
         return self.riemann_wall_normal or self.smooth_walls
 
     @classmethod
-    def from_physics(cls, physics: Physics, dim: int, dp: float, moving: bool, tracked: bool, mirror=None) -> "Scheme":
+    def from_physics(cls, physics: Physics, dim: int, dp: float, moving: bool, tracked: bool, mirror=None, cuda: bool = False) -> "Scheme":
+        """The scheme of ``physics`` for a scene of dimension ``dim`` and spacing ``dp`` [m], with
+        or without moving and load-tracked bodies and a plane of symmetry ``mirror`` (axis,
+        coordinate [m]); ``cuda``: its kernels run on a CUDA device (``Physics.row_masks`` and
+        ``Physics.fast_math`` apply there)."""
         g = physics.gravity if physics.gravity is not None else ((0.0, -9.81, 0.0) if dim == 2 else (0.0, 0.0, -9.81))
         if dim == 2:
             g = (g[0], g[1], 0.0)
@@ -141,6 +147,8 @@ class Scheme:
             sps=not isinstance(visc, ArtificialViscosity) and visc.sps,
             cells_per_support=physics.cells_per_support,
             trim_rows=physics.trim_rows,
+            row_masks=cuda if physics.row_masks is None else physics.row_masks,
+            fast_math=physics.fast_math and cuda,
             wall_curvature=physics.wall_curvature,
             mirror_axis=-1 if mirror is None else int(mirror[0]),
             mirror_plane=0.0 if mirror is None else float(mirror[1]),

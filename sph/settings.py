@@ -330,6 +330,22 @@ class Physics:
         visited and their order are unchanged, so the results are bit for bit the same. The
         arithmetic per row costs more than the candidates it skips on the CPU (8-10 % slower on
         SPHERIC-2, docs/performance.md), hence off by default.
+    row_masks : bool or None
+        Split each row of cells a neighbour loop searches into two passes: the first tests the
+        candidates and marks those within the support in a 32-bit mask, the second evaluates
+        the pair terms of the marked ones (:func:`sph.neighbour_loop.masked_row`). On a GPU the
+        32 threads of a warp run the pair terms together: in one pass a warp evaluates them for
+        every candidate where any of its threads has a neighbour (in 3D about twice as often as
+        each thread has neighbours), in two passes only as often as its busiest thread has them
+        (the "while-while" lesson of Aila & Laine 2009, Proc. High Performance Graphics 145).
+        The pairs and their order are unchanged, so the results are bit for bit the same. None:
+        on for CUDA devices, off on the CPU, where a thread has no warp to wait for and the
+        second pass only repeats the separation of each neighbour.
+    fast_math : bool
+        Compile the interaction kernel for CUDA with fast math (approximate division and square
+        root, denormals flushed to zero: NVCC's ``--use_fast_math``): the pair terms' quotients
+        cost a third of their IEEE-rounded form. The float32 pair terms change by a few units in
+        the last place; the CPU build is unaffected.
     cfl : float
         Courant number of the adaptive time step (Monaghan & Kos 1999) [-].
     integrator : {"symplectic", "leapfrog"}
@@ -387,6 +403,8 @@ class Physics:
     kernel_correction: bool = False
     cells_per_support: int = 2
     trim_rows: bool = False
+    row_masks: bool | None = None
+    fast_math: bool = True
     cfl: float = 0.2
     integrator: str = "symplectic"
     dt_fixed: float | None = None
@@ -427,6 +445,8 @@ class Physics:
         _require(self.wall_suction in WALL_SUCTION, f"wall_suction must be 'allowed', 'wall_pressure_floored' or 'pair_floored' (got {self.wall_suction!r})")
         _require(self.cells_per_support in (1, 2), f"cells_per_support must be 1 or 2 (got {self.cells_per_support})")
         _require(isinstance(self.trim_rows, bool), f"trim_rows must be true or false (got {self.trim_rows!r})")
+        _require(self.row_masks is None or isinstance(self.row_masks, bool), f"row_masks must be true, false or None (got {self.row_masks!r})")
+        _require(isinstance(self.fast_math, bool), f"fast_math must be true or false (got {self.fast_math!r})")
         _require(self.shepard_every >= 0, f"shepard_every must be >= 0 (got {self.shepard_every})")
         _require(0.0 < self.cfl <= 1.0, f"cfl must lie in (0, 1] (got {self.cfl})")
         _require(self.integrator in INTEGRATORS, f"integrator must be one of {INTEGRATORS} (got {self.integrator!r})")

@@ -151,7 +151,7 @@ class Solver:
         self.device = wp.get_device(device)
         moving = any(b.motion is not None for b in scene.bodies)
         tracked = any(b.track_force for b in scene.bodies)
-        self.scheme = s = Scheme.from_physics(physics, scene.dim, scene.dp, moving, tracked, scene.mirror)
+        self.scheme = s = Scheme.from_physics(physics, scene.dim, scene.dp, moving, tracked, scene.mirror, cuda=self.device.is_cuda)
         self.n_boundary = scene.n_boundary  # after each sort the boundary particles occupy [0, n_boundary)
         # particle slots: live particles, then free ones
         self.inlet_layers, self._buffers, self.n_initial, self.n = _slot_plan(scene, s.support)

@@ -5,7 +5,7 @@ import pytest
 import warp as wp
 
 from sph import FLUID, Physics
-from sph.neighbour_loop import BOUNDARY_REGION, FLUID_REGION, TRIM_PAD, make_neighbour_loop, trimmed_neighbour_row
+from sph.neighbour_loop import BOUNDARY_REGION, FLUID_REGION, MASK_BITS, TRIM_PAD, make_neighbour_loop, trimmed_neighbour_row
 from sph.neighbours import CellGrid, CellList, search_cell_starts
 from sph.scheme import Scheme
 
@@ -39,21 +39,24 @@ def count_pairs(scheme):
     return count
 
 
+@pytest.mark.parametrize("masks", [False, True], ids=["one-pass", "masked"])
 @pytest.mark.parametrize("trim", [False, True], ids=["rows", "trimmed"])
 @pytest.mark.parametrize("mirror", [False, True], ids=["whole", "mirror"])
 @pytest.mark.parametrize("reach", [1, 2])
 @pytest.mark.parametrize("dim", [2, 3])
-def test_neighbour_loop_visits_the_pairs_that_brute_force_finds(dim, reach, mirror, trim):
+def test_neighbour_loop_visits_the_pairs_that_brute_force_finds(dim, reach, mirror, trim, masks):
     """Every pair within the support once, i itself excluded; with a symmetry plane (x = 0 here)
-    also every mirror image within the support, i's own included."""
+    also every mirror image within the support, i's own included. With the masks the points
+    are denser, so that rows of more candidates than a mask has bits take several masks (2D,
+    reach 1: about 100 a row)."""
     rng = np.random.default_rng(1)
-    n = 400
+    n = 1500 if masks else 400
     pts = rng.uniform(0, 1, (n, 3))
     if dim == 2:
         pts[:, 2] = 0.0
     boundary = rng.uniform(size=n) < 0.3  # a mix of boundary (body 0) and fluid particles
     radius = 0.15
-    physics = Physics(c0=1.0, h_over_dp=1.0, cells_per_support=reach, trim_rows=trim)
+    physics = Physics(c0=1.0, h_over_dp=1.0, cells_per_support=reach, trim_rows=trim, row_masks=masks)
     scheme = Scheme.from_physics(physics, dim, radius / 2, False, False, (0, 0.0) if mirror else None)
     assert scheme.support == radius
     grid = CellGrid.covering((0, 0, 0), (1, 1, 1), scheme.cell, dim)
@@ -84,6 +87,9 @@ def test_neighbour_loop_visits_the_pairs_that_brute_force_finds(dim, reach, mirr
     np.testing.assert_array_equal(out.numpy(), pairs)
     np.testing.assert_array_equal(psum.numpy(), pid_sums)
     assert set(ids) == set(range(n))
+    if masks and dim == 2 and reach == 1:
+        row = np.diff(cells.cell_start.numpy())[grid.n_cells : 2 * grid.n_cells].reshape(grid.dims[1], grid.dims[0])  # the fluid region
+        assert (row[:, :-2] + row[:, 1:-1] + row[:, 2:]).max() > MASK_BITS  # rows of several masks
 
 
 def test_particles_leaving_the_box_are_removed_and_counted():
@@ -174,3 +180,23 @@ def test_rows_trimmed_to_the_support_skip_a_quarter_to_a_third_of_the_candidates
     ratio = trimmed[interior].sum() / whole[interior].sum()
     expected = {1: 20.64 / 27, 2: 84.20 / 125}[reach]
     assert abs(ratio - expected) < 0.03, ratio
+
+
+def test_masked_rows_step_a_dam_break_as_the_one_pass_loop_does_bit_for_bit():
+    """``Physics.row_masks`` changes how a GPU warp runs the loop, not the sums: the SPHERIC-2
+    dam break (walls, a load-tracked obstacle, both integrators) steps to the same arrays, bit
+    for bit, on the CPU with the masks and without."""
+    from pelton_app.bench import spheric2_dp, spheric2_scene
+    from sph import Solver
+
+    for integrator in ("symplectic", "leapfrog"):
+        states = []
+        for masks in (False, True):
+            scene, physics = spheric2_scene(spheric2_dp(6000))
+            solver = Solver(scene, physics.replace(integrator=integrator, row_masks=masks), device="cpu")
+            assert solver.scheme.row_masks == masks
+            solver.run_steps(15)
+            loads = solver.body_loads()
+            states.append((solver.pos.numpy(), solver.vel.numpy(), solver.rho.numpy(), loads.force, loads.time))
+        for a, b in zip(*states):
+            np.testing.assert_array_equal(a, b)
