@@ -165,19 +165,27 @@ def main(argv=None) -> None:
     parser.add_argument("--hdp", type=float, default=2.0)
     parser.add_argument("--steps", type=int, default=None)
     parser.add_argument("--cells-per-support", type=int, default=2)
-    parser.add_argument("--integrator", default="symplectic", choices=("symplectic", "leapfrog"))
+    parser.add_argument("--integrator", nargs="+", default=["symplectic"], choices=("symplectic", "leapfrog"))
     parser.add_argument("--trim-rows", action="store_true", help="trim the neighbour loops' rows of cells to the support (Physics.trim_rows)")
+    parser.add_argument("--row-masks", nargs="+", default=["auto"], choices=("auto", "on", "off"), help="the neighbour loops' rows in two passes (Physics.row_masks; auto: on for CUDA)")
+    parser.add_argument("--fast-math", nargs="+", default=["on"], choices=("on", "off"), help="the interaction kernel with CUDA fast math (Physics.fast_math)")
     parser.add_argument("--profile", action="store_true", help="also print the time of each stage of a step")
     parser.add_argument("--kernels", action="store_true", help="also print the device time of each kernel per step (CUDA only)")
     args = parser.parse_args(argv)
     if args.kernels and not wp.get_device(args.device).is_cuda:
         parser.error(f"--kernels times CUDA kernels: give a CUDA device (got {args.device})")
+    switch = {"auto": None, "on": True, "off": False}
+    # every combination in one process, so that the kernels they share compile once
     for n in args.particles:
-        print(json.dumps(run_bench(args.device, n, args.hdp, args.steps, cells_per_support=args.cells_per_support, integrator=args.integrator, trim_rows=args.trim_rows)), flush=True)
+        for integrator in args.integrator:
+            for masks in args.row_masks:
+                for fast in args.fast_math:
+                    changes = dict(cells_per_support=args.cells_per_support, integrator=integrator, trim_rows=args.trim_rows, row_masks=switch[masks], fast_math=switch[fast])
+                    print(json.dumps(run_bench(args.device, n, args.hdp, args.steps, **changes)), flush=True)
+                    if args.kernels:
+                        print(json.dumps(profile_kernels(args.device, n, args.hdp, **changes)), flush=True)
         if args.profile:
             print(json.dumps(profile_stages(args.device, n, args.hdp)), flush=True)
-        if args.kernels:
-            print(json.dumps(profile_kernels(args.device, n, args.hdp, integrator=args.integrator, cells_per_support=args.cells_per_support, trim_rows=args.trim_rows)), flush=True)
 
 
 def profile_kernels(device: str, particles: int, h_over_dp: float = 2.0, steps: int = 10, **physics_changes) -> dict:

@@ -103,8 +103,11 @@ def warp_passes(masks: bool, n: int = 24, warps: int = 200, seed: int = 0) -> di
     spacing dp perturbed by 0.05 dp, h = 2 dp, cells of h, sorted by cell as the engine sorts.
 
     One pass: a warp runs the pair body at every candidate index where any of its threads has a
-    neighbour. Two passes (masks): as often as its busiest thread has neighbours, row by row.
+    neighbour. Two passes (masks): as often as its busiest thread has neighbours, row by row
+    and :data:`~sph.neighbour_loop.MASK_BITS` candidates at a time.
     """
+    from sph.neighbour_loop import MASK_BITS
+
     rng = np.random.default_rng(seed)
     g = np.stack(np.meshgrid(*[np.arange(n)] * 3, indexing="ij"), -1).reshape(-1, 3) + 0.5 + rng.normal(0, 0.05, (n**3, 3))
     nc = n // 2
@@ -128,8 +131,8 @@ def warp_passes(masks: bool, n: int = 24, warps: int = 200, seed: int = 0) -> di
                 longest = max(len(h) for h in hits)
                 tested += longest
                 pairs += sum(h.sum() for h in hits) / 32
-                if masks:
-                    bodies += max(h.sum() for h in hits)
+                if masks:  # each pass of MASK_BITS candidates as often as its busiest thread has neighbours
+                    bodies += sum(max(h[c : c + MASK_BITS].sum() for h in hits) for c in range(0, longest, MASK_BITS))
                 else:
                     bodies += sum(any(k < len(h) and h[k] for h in hits) for k in range(longest))
     return {"candidates": tested / len(interior), "pair_bodies": bodies / len(interior), "pairs": pairs / len(interior)}
@@ -140,12 +143,13 @@ def main(argv=None) -> None:
 
     wp.config.quiet = True
     from pelton_app.bench import spheric2_dp, spheric2_scene
-    from sph import Solver
+    from sph.scheme import Scheme
 
     argv = sys.argv[1:] if argv is None else argv
     out = Path(argv[0]) if argv else Path(tempfile.mkdtemp())
     scene, physics = spheric2_scene(spheric2_dp(5000))
-    base = Solver(scene, physics.replace(integrator="leapfrog"), device="cpu").scheme
+    tracked = any(b.track_force for b in scene.bodies)  # the obstacle's load
+    base = Scheme.from_physics(physics.replace(integrator="leapfrog"), scene.dim, scene.dp, False, tracked, scene.mirror, cuda=True)
     for masks in (False, True):
         model = warp_passes(masks)
         for fast in (False, True):

@@ -137,8 +137,8 @@ def trimmed_neighbour_row(cell: int, row: int, reach: int, region: int, nx: int,
     return cell_start[base + c0], cell_start[base + c1 + 1]
 
 
-MASK_BITS = 32
-"""Candidates tested per pass of a row with ``Physics.row_masks``: the bits of the mask."""
+MASK_BITS = 64
+"""Candidates tested per pass of a row with ``Physics.row_masks``: the bits of its two masks."""
 
 
 def n_rows(dim: int, reach: int) -> int:
@@ -183,29 +183,48 @@ def _make_loops(s: Scheme, pair, mirror: bool, own_region: bool):
         return separation(xi, contiguous_vec3(pos, j), c - j * wp.static(images), False, near_plane)
 
     @wp.func
+    def mark_within(i: int, xi: wp.vec3, near_plane: bool, first: int, stop: int, pos: wp.array(dtype=wp.vec3)):
+        """Mask of the candidates c of [first, min(stop, first + 32)) within the support, bit c
+        - first; i's own image 0 unmarked."""
+        within = wp.uint32(0)
+        bit = wp.uint32(1)
+        for c in range(first, wp.min(stop, first + 32)):
+            r_ij = candidate_separation(i, xi, near_plane, c, pos)
+            if wp.dot(r_ij, r_ij) < wp.static(support2):
+                within = within | bit
+            bit = bit << wp.uint32(1)
+        if wp.static(own_region):
+            own = i * wp.static(images) - first
+            if own >= 0 and own < 32:
+                within = within & ~(wp.uint32(1) << wp.uint32(own))
+        return within
+
+    @wp.func
     def masked_row(i: int, xi: wp.vec3, near_plane: bool, start: int, end: int, region: int, acc: Any, ctx: Any, pos: wp.array(dtype=wp.vec3)):
         """The pairs of one row of candidates [start, end) in two passes (``Physics.row_masks``):
         candidates c = j images + image, MASK_BITS at a time, are tested and those within the
-        support marked in a mask (i's own image 0 unmarked); then the marked ones are visited,
-        lowest bit first, so the pairs and their order are those of the one-pass loop."""
+        support marked in two 32-bit masks (i's own image 0 unmarked); then the marked ones are
+        visited, lowest bit first, so the pairs and their order are those of the one-pass loop.
+        Two words of 32 bits, not one of 64: a row of cells of edge h holds about 40
+        candidates, and the 64-bit shifts would cost the test of every candidate two
+        instructions more."""
         first = start * wp.static(images)
         stop = end * wp.static(images)
         for chunk in range(first, stop, wp.static(MASK_BITS)):
-            within = wp.uint32(0)
-            bit = wp.uint32(1)
-            for c in range(chunk, wp.min(stop, chunk + wp.static(MASK_BITS))):
-                r_ij = candidate_separation(i, xi, near_plane, c, pos)
-                if wp.dot(r_ij, r_ij) < wp.static(support2):
-                    within = within | bit
-                bit = bit << wp.uint32(1)
-            if wp.static(own_region):
-                own = i * wp.static(images) - chunk
-                if own >= 0 and own < wp.static(MASK_BITS):
-                    within = within & ~(wp.uint32(1) << wp.uint32(own))
-            while within != wp.uint32(0):
-                rest = within & (within - wp.uint32(1))
-                c = chunk + wp.bit_count((within ^ rest) - wp.uint32(1))  # the lowest marked bit
-                within = rest
+            low = mark_within(i, xi, near_plane, chunk, stop, pos)
+            high = mark_within(i, xi, near_plane, chunk + 32, stop, pos)
+            while low != wp.uint32(0) or high != wp.uint32(0):
+                c = chunk
+                word = low
+                if low == wp.uint32(0):
+                    c = chunk + 32
+                    word = high
+                rest = word & (word - wp.uint32(1))
+                c = c + wp.bit_count((word ^ rest) - wp.uint32(1))  # the lowest marked bit
+                if low == wp.uint32(0):
+                    high = rest
+                else:
+                    low = rest
                 j = c // wp.static(images)
                 r_ij = candidate_separation(i, xi, near_plane, c, pos)
                 acc = pair(acc, ctx, j, c - j * wp.static(images), region, r_ij, wp.dot(r_ij, r_ij))

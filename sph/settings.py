@@ -332,7 +332,7 @@ class Physics:
         SPHERIC-2, docs/performance.md), hence off by default.
     row_masks : bool or None
         Split each row of cells a neighbour loop searches into two passes: the first tests the
-        candidates and marks those within the support in a 32-bit mask, the second evaluates
+        candidates and marks those within the support in a 64-bit mask, the second evaluates
         the pair terms of the marked ones (:func:`sph.neighbour_loop.masked_row`). On a GPU the
         32 threads of a warp run the pair terms together: in one pass a warp evaluates them for
         every candidate where any of its threads has a neighbour (in 3D about twice as often as
