@@ -15,7 +15,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 
 import numpy as np
 
@@ -118,8 +117,6 @@ def run_bench(device: str = "cpu", particles: int = 100_000, h_over_dp: float = 
     scene, physics = spheric2_scene(dp, h_over_dp)
     physics = physics.replace(**physics_changes)
     solver = Solver(scene, physics, device=device)
-    if wp.get_device(device).is_cuda:  # compile the solver's kernels side by side, not one by one at first launch
-        wp.force_load(device=device, max_workers=os.cpu_count() or 1)
     solver.run_steps(5)  # compiles, captures the step graph on CUDA, settles the first steps
     wall0, steps0 = solver.wall_s, solver.steps
     if steps is None:

@@ -13,6 +13,7 @@
 from __future__ import annotations
 
 import os
+import sys
 import time as _time
 from concurrent.futures import ThreadPoolExecutor
 
@@ -351,6 +352,23 @@ class Solver:
         for kernel in (self.k_interaction, self.k_wall, self.k_correction, self.k_sps, *(self.k_shifting or ())):
             if kernel is not None and self._pool is not None:
                 kernel.module.load(self.device)
+        if self.device.is_cuda:
+            self._load_modules()
+
+    def _load_modules(self) -> None:
+        """Compile and load this solver's kernels side by side, one thread per core: its
+        scheme's kernels (each a module of its own) and the engine's modules. Warp otherwise
+        compiles each module at its first launch, one after the other, and on a GPU machine
+        with an empty kernel cache the first step waits for some forty compilations. A module
+        already loaded on the device (a second solver of the same scheme) costs nothing."""
+        scheme_modules = []
+        for value in vars(self).values():
+            for kernel in value if isinstance(value, tuple) else (value,):
+                if isinstance(kernel, wp.Kernel) and kernel.module not in scheme_modules:
+                    scheme_modules.append(kernel.module)
+        workers = max(1, len(os.sched_getaffinity(0)))
+        wp.force_load(device=self.device, modules=scheme_modules, max_workers=workers)
+        wp.load_module(sys.modules["sph"], device=self.device, recursive=True, max_workers=workers)
 
     def _launch(self, kernel, args, dim=None):
         wp.launch(kernel, self.n if dim is None else dim, inputs=args, device=self.device)

@@ -177,7 +177,8 @@ def vane_scene(dim, dp, vane, speed, duration, h_over_dp, half):
 
     The wall continues upstream under the inlet's buffer, so the jet's lowest layer has a full
     wall support from its first step; that part and the lead-in's first :data:`FEED` jet sizes
-    are the body ``feed``, the rest the body ``vane``. In 3D with ``half`` the plane z = 0 is a symmetry plane.
+    (its floor and, in 3D, the trough's side walls beside it) are the body ``feed``, the rest
+    the body ``vane``. In 3D with ``half`` the plane z = 0 is a symmetry plane.
 
     Returns
     -------
@@ -212,7 +213,8 @@ def vane_scene(dim, dp, vane, speed, duration, h_over_dp, half):
         lo.append(0.0 if half else -0.5 * vane.width - margin)
         hi.append(0.5 * vane.width + margin)
     scene = Scene(dim=dim, dp=dp, domain_lo=tuple(lo), domain_hi=tuple(hi), symmetry_axis=2 if (dim == 3 and half) else None)
-    feed = (walls.positions[:, 0] < x_inlet + FEED * d) & (walls.positions[:, 1] < 0.0)
+    # the feed: the floor and, in 3D, the trough's side walls over the first FEED jet sizes
+    feed = (walls.positions[:, 0] < x_inlet + FEED * d) & (walls.positions[:, 1] < (SIDE_HEIGHT + 0.5) * d)
     scene.add_body("feed", walls.positions[feed, :dim], walls.normals[feed, :dim], walls.volumes[feed], track_force=False)
     scene.add_body("vane", walls.positions[~feed, :dim], walls.normals[~feed, :dim], walls.volumes[~feed])
     centre = [x_inlet, 0.5 * d] + ([0.0] if dim == 3 else [])
