@@ -408,6 +408,8 @@ def prepare(dp=None, device="cpu", walls="adami", dim=None, *, preset=None, buck
 
     settings = {k: v for k, v in inputs.items() if k not in ("R", "omega", "u", "name", "stl") and not (k == "preset" and v is None)}
     settings.update(bucket_scene.mesh_settings(stl, stl_units, stl_jet_axis, stl_radial_axis, stl_origin))
+    if bucket:
+        settings["bucket"] = dict(bucket)  # the preset's dimensions that the run overrode
     settings["t_end"] = layout.t_end
     return Prepared(name, scene, scheme, layout.t_end, OUTPUT_DT, sample, summarise, settings, memory=previous,
                     geometry=SimpleNamespace(bucket=b, layout=layout))

@@ -256,3 +256,15 @@ def test_static_bucket_from_its_stl_gives_the_presets_result(static_2d, tmp_path
     assert a["outflow_angle_deg"] == pytest.approx(b["outflow_angle_deg"], abs=1.0)
     assert np.allclose(a["cp_taps"], b["cp_taps"], atol=0.03)
     assert a["force_design_theory_N"] == pytest.approx(b["force_design_theory_N"], rel=1e-6)  # the exit angle read from the mesh
+
+
+def test_rotating_case_records_the_bucket_dimensions_it_overrode():
+    """A run's settings say which of the preset's dimensions it changed (a campaign's record must
+    tell a run with ellipsoidal cup ends from one with the preset's), and the bucket built is the
+    overridden one."""
+    dp = bucket_rotating.JET_DIAMETER / 6
+    plain = bucket_rotating.prepare(dp=dp, t_end=0.004)
+    changed = bucket_rotating.prepare(dp=dp, t_end=0.004, bucket={"exit_angle": 170.0})
+    assert "bucket" not in plain.settings
+    assert changed.settings["bucket"] == {"exit_angle": 170.0}
+    assert changed.geometry.bucket.exit_angle == 170.0 != plain.geometry.bucket.exit_angle
