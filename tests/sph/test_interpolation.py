@@ -32,10 +32,10 @@ def _block(dim, lo, hi, jitter=0.15, seed=3):
     return pts, vel[:, :dim], rho
 
 
-def _solver(dim, pts, vel, rho, lo, hi, **scene):
+def _solver(dim, pts, vel, rho, lo, hi, physics=PHYSICS, **scene):
     sc = Scene(dim=dim, dp=DP, domain_lo=lo, domain_hi=hi, **scene)
     sc.add_fluid(pts, velocities=vel, densities=rho)
-    return Solver(sc, PHYSICS, device="cpu", cpu_threads=2)
+    return Solver(sc, physics, device="cpu", cpu_threads=2)
 
 
 @pytest.fixture(scope="module")
@@ -107,3 +107,18 @@ def test_bad_points_are_refused(block_2d):
         block_2d.interpolate([[0.1, np.nan]])
     with pytest.raises(ValueError, match="interpolation points"):
         block_2d.interpolate([[0.1, 0.2, 0.3, 0.4]])
+
+
+def test_the_point_loop_in_two_passes_reads_what_one_pass_reads():
+    """``Physics.row_masks`` (the GPU's loop) on points that are no particles, with mirror
+    images at a symmetry plane: the same sums in the same order, so the same reading bit for bit."""
+    lo, hi = (0.0, 0.0, 0.0), (0.16, 0.16, 0.1)
+    pts, vel, rho = _block(3, lo, hi)
+    points = np.array([[0.08, 0.07, 0.005], [0.05, 0.11, 0.02], [0.08, 0.08, 0.09], [0.001, 0.15, 0.05]])
+    readings = []
+    for masks in (False, True):
+        solver = _solver(3, pts, vel, rho, (-0.1, -0.1, 0.0), (0.3, 0.3, 0.2), physics=PHYSICS.replace(row_masks=masks), symmetry_axis=2)
+        assert solver.scheme.row_masks == masks
+        readings.append(solver.interpolate(points, min_shepard=0.1))
+    for field in ("velocity", "density", "shepard"):
+        np.testing.assert_array_equal(getattr(readings[1], field), getattr(readings[0], field))
