@@ -205,9 +205,10 @@ def _make_loops(s: Scheme, pair, mirror: bool, own_region: bool):
         candidates c = j images + image, MASK_BITS at a time, are tested and those within the
         support marked in two 32-bit masks (i's own image 0 unmarked); then the marked ones are
         visited, lowest bit first, so the pairs and their order are those of the one-pass loop.
-        Two words of 32 bits, not one of 64: a row of cells of edge h holds about 40
-        candidates, and the 64-bit shifts would cost the test of every candidate two
-        instructions more."""
+        Two words of 32 bits: a row of cells of edge h holds about 40 candidates, so one word
+        would split most rows into two passes (the pair terms then ran 400 times a particle
+        instead of 368, scripts/pair_loop_sass.py), and one 64-bit word would make the test of
+        every candidate shift and mask in 64 bits."""
         first = start * wp.static(images)
         stop = end * wp.static(images)
         for chunk in range(first, stop, wp.static(MASK_BITS)):
