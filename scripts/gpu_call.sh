@@ -12,8 +12,10 @@ export PYTHONPATH=$PWD:/tmp/site PYTHONUNBUFFERED=1 PELTON_COMMIT=$(cat .whl/ext
 mkdir -p "$OUT/results"
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv > "$OUT/gpu.txt"
 if [ "$BENCH_S" -gt 0 ]; then
-  # SPHERIC-2 at 0.4 M (h = 1.73 dp) with both integrators, and at 5 M (h = 2 dp) with the leapfrog
-  for args in "--particles 400000 --hdp 1.73 --integrator leapfrog" "--particles 400000 --hdp 1.73" "--particles 5000000 --integrator leapfrog"; do
+  # SPHERIC-2 at 0.4 M (h = 1.73 dp) and at 5 M (h = 2 dp) with both integrators, then at 5 M the
+  # leapfrog with the one-pass rows, with and without fast math (each process compiles once)
+  for args in "--particles 400000 --hdp 1.73 --integrator leapfrog symplectic" "--particles 5000000 --steps 100 --integrator leapfrog symplectic" \
+              "--particles 5000000 --steps 100 --integrator leapfrog --row-masks off --fast-math on off"; do
     timeout "$BENCH_S" python3 -m pelton_app.bench --device cuda $args >> "$OUT/bench.jsonl" 2>> "$OUT/bench.err"
     echo "bench $args done at $(( $(date +%s) - start )) s"
   done
