@@ -103,19 +103,38 @@ def campaign(
         from pelton_app.warp_start import start_warp
 
         start_warp("cpu" if dry_run else device)  # a dry run builds the scenes on the CPU
-    previous = signal.signal(signal.SIGTERM, _interrupt)  # `timeout` stops it as Ctrl-C does
+    _stop_signals.clear()
+    previous = {number: signal.signal(number, _interrupt) for number in (signal.SIGINT, signal.SIGTERM)}  # `timeout` stops it as Ctrl-C does
+    interrupted = f"interrupted: the finished runs are in {out}; run the same command again to resume"
     try:
-        summary = run_campaign(plan, out, device, others, max_runs, retry_failed, width, on_record=_progress,
+        summary = run_campaign(plan, out, device, others, max_runs, retry_failed, width, on_record=_progress_or_stop,
                                on_estimate=lambda pairs: _estimates(pairs, device), dry_run=dry_run)
     except StudyInputError as exc:
         _fail(exc, 2)
     except KeyboardInterrupt:
-        _fail(f"interrupted: the finished runs are in {out}; run the same command again to resume", 130)
+        _fail(interrupted, 130)
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for number, handler in previous.items():
+            signal.signal(number, handler)
+    if _stop_signals:  # the interrupt was raised where Python ignores exceptions (a finaliser)
+        _fail(interrupted, 130)
     typer.echo(f"campaign {plan.name}: {summary.line()}")
 
 
+_stop_signals: list = []
+"""The signals that asked the running campaign to stop."""
+
+
 def _interrupt(number, frame):
-    """SIGTERM taken as Ctrl-C: the finished runs' lines are whole, the command says so."""
+    """SIGINT (Ctrl-C) or SIGTERM (``timeout``): the finished runs' lines are whole, the command
+    says so. The signal is also noted: an exception raised while Python runs a finaliser (an
+    array's ``__del__``) is printed and dropped, and the campaign must stop all the same."""
+    _stop_signals.append(number)
     raise KeyboardInterrupt
+
+
+def _progress_or_stop(*args):
+    """:func:`_progress`, then the stop a dropped interrupt asked for, at the next run's start."""
+    _progress(*args)
+    if _stop_signals:
+        raise KeyboardInterrupt
