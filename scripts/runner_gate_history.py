@@ -19,6 +19,8 @@ import sys
 import time
 from pathlib import Path
 
+from runner_probe import FLOAT, INT, PATH, arguments, prepare_sector
+
 
 def main(argv=None) -> None:
     from pelton_app.cases import bucket_rotating
@@ -26,12 +28,8 @@ def main(argv=None) -> None:
     from sph import Solver
 
     argv = sys.argv[1:] if argv is None else argv
-    across = float(argv[0]) if argv else 6.0
-    phi = float(argv[1]) if len(argv) > 1 else 0.47
-    sector = int(argv[2]) if len(argv) > 2 else 3
-    out = Path(argv[3]) if len(argv) > 3 else Path("docs/results/runner-3d-gate-history.jsonl")
-    prepared = bucket_rotating.prepare(dp=bucket_rotating.JET_DIAMETER / across, dim=3, phi=phi, sector=sector, symmetry_plane=True,
-                                       physics={"density_out": "exclude"})
+    across, phi, sector, out = arguments(argv, [(FLOAT, 6.0), (FLOAT, 0.47), (INT, 3), (PATH, Path("docs/results/runner-3d-gate-history.jsonl"))])
+    prepared = prepare_sector(across, phi, sector)
     solver = Solver(prepared.scene, prepared.physics)
     steps = int(round(prepared.t_end / prepared.output_every))
     series = []

@@ -40,6 +40,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from runner_probe import FLOAT, INT, OPTIONS, PATH, TEXT, arguments, prepare_sector
 
 
 EXIT_FACES = ("lips", "tip", "root", "opening", "back")
@@ -61,15 +62,10 @@ def main(argv=None) -> None:
     from sph import Solver
 
     argv = sys.argv[1:] if argv is None else argv
-    across = float(argv[0]) if argv else 6.0
-    phi = float(argv[1]) if len(argv) > 1 else 0.47
-    sector = int(argv[2]) if len(argv) > 2 else 3
-    out = Path(argv[3]) if len(argv) > 3 else Path("docs/results/runner-3d-slug-capture.jsonl")
-    device = argv[4] if len(argv) > 4 else "cpu"
-    options = json.loads(argv[5]) if len(argv) > 5 else {}
+    across, phi, sector, out, device, options = arguments(argv, [(FLOAT, 6.0), (FLOAT, 0.47), (INT, 3), (PATH, Path("docs/results/runner-3d-slug-capture.jsonl")),
+                                                                 (TEXT, "cpu"), (OPTIONS, {})])
     d, jet_speed = bucket_rotating.JET_DIAMETER, bucket_rotating.JET_SPEED
-    prepared = bucket_rotating.prepare(dp=d / across, device=device, dim=3, phi=phi, sector=sector, symmetry_plane=True,
-                                       **{"physics": {"density_out": "exclude"}, **options})
+    prepared = prepare_sector(across, phi, sector, device, options)
     layout, bucket = prepared.geometry.layout, prepared.geometry.bucket
     lo, hi = bucket.wetted_surface().bounds
     solver = Solver(prepared.scene, prepared.physics, device=device)

@@ -21,22 +21,20 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
+from runner_probe import FLOAT, PATH, TEXT, arguments, prepare_sector
+
 SAMPLES = 80
 """Instants at which the water near each bucket is looked for [-]."""
 
 
 def main(argv=None) -> None:
-    from pelton_app.cases import bucket_rotating
     from pelton_app.study import code_commit
     from pelton_app.warp_start import device_name
     from sph import Solver
 
     argv = sys.argv[1:] if argv is None else argv
-    across = float(argv[0]) if argv else 6.0
-    phi = float(argv[1]) if len(argv) > 1 else 0.47
-    device = argv[2] if len(argv) > 2 else "cpu"
-    prepared = bucket_rotating.prepare(dp=bucket_rotating.JET_DIAMETER / across, dim=3, phi=phi, sector=3, symmetry_plane=True,
-                                       physics={"density_out": "exclude"}, device=device)
+    across, phi, device, out = arguments(argv, [(FLOAT, 6.0), (FLOAT, 0.47), (TEXT, "cpu"), (PATH, Path("docs/results/runner-3d-torque-history.jsonl"))])
+    prepared = prepare_sector(across, phi, 3, device)
     solver = Solver(prepared.scene, prepared.physics, device=device)
     # the water each bucket turns: the fluid particles found within one kernel support of its
     # wall particles at one instant or more, sampled every SAMPLES-th of the run
@@ -68,7 +66,6 @@ def main(argv=None) -> None:
                                    "water_turned_kg": float(sum(touched.get(b, {}).values()))}
     record["jet_mass_per_pitch_kg"] = jet_mass_per_pitch(prepared, phi)
     record["commit"] = code_commit()
-    out = Path(argv[3] if len(argv) > 3 else "docs/results/runner-3d-torque-history.jsonl")
     with out.open("a") as f:
         f.write(json.dumps(record) + "\n")
     for name, b in record["buckets"].items():
