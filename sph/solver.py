@@ -348,27 +348,26 @@ class Solver:
         self.k_sps = make_sps_stress_kernel(s) if s.sps else None
         self.k_shifting = make_shifting_kernels(s) if s.shifting else None
         self.k_reflect = make_reflection_kernel(*self.scene.mirror, s.leapfrog) if self.scene.mirror is not None else None
-        # kernels launched from several threads are loaded (compiled) once, up front
-        for kernel in (self.k_interaction, self.k_wall, self.k_correction, self.k_sps, *(self.k_shifting or ())):
-            if kernel is not None and self._pool is not None:
-                kernel.module.load(self.device)
-        if self.device.is_cuda:
-            self._load_modules()
+        self._load_modules()
 
     def _load_modules(self) -> None:
-        """Compile and load this solver's kernels side by side, one thread per core: its
-        scheme's kernels (each a module of its own) and the engine's modules. Warp otherwise
-        compiles each module at its first launch, one after the other, and on a GPU machine
-        with an empty kernel cache the first step waits for some forty compilations. A module
-        already loaded on the device (a second solver of the same scheme) costs nothing."""
-        scheme_modules = []
-        for value in vars(self).values():
-            for kernel in value if isinstance(value, tuple) else (value,):
-                if isinstance(kernel, wp.Kernel) and kernel.module not in scheme_modules:
-                    scheme_modules.append(kernel.module)
-        workers = max(1, len(os.sched_getaffinity(0)))
-        wp.force_load(device=self.device, modules=scheme_modules, max_workers=workers)
-        wp.load_module(sys.modules["sph"], device=self.device, recursive=True, max_workers=workers)
+        """Compile and load this solver's scheme kernels (its ``k_*``, each a module of its own)
+        up front and side by side, one thread per core; on CUDA the engine's modules too. Warp
+        otherwise compiles each module at its first launch, one after the other: on a GPU
+        machine, whose kernel cache starts empty, the first step waited for some forty
+        compilations, and on the CPU the kernels that several threads launch at once must be
+        loaded before. A module already loaded on the device costs nothing. The CPU leaves the
+        engine's other modules to their first launch: a cold cache (CI) would compile kernels a
+        scene never runs."""
+        modules = []
+        for name, value in vars(self).items():
+            for kernel in (value if isinstance(value, tuple) else (value,)) if name.startswith("k_") else ():
+                if isinstance(kernel, wp.Kernel) and kernel.module not in modules:
+                    modules.append(kernel.module)
+        workers = self.cpu_threads if self.device.is_cpu else max(1, len(os.sched_getaffinity(0)))
+        wp.force_load(device=self.device, modules=modules, max_workers=workers)
+        if self.device.is_cuda:
+            wp.load_module(sys.modules["sph"], device=self.device, recursive=True, max_workers=workers)
 
     def _launch(self, kernel, args, dim=None):
         wp.launch(kernel, self.n if dim is None else dim, inputs=args, device=self.device)
