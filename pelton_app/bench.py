@@ -13,6 +13,7 @@ Run as ``pelton bench`` or, with only NumPy, trimesh and Warp installed,
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import math
 
@@ -172,15 +173,13 @@ def main(argv=None) -> None:
     if args.kernels and not wp.get_device(args.device).is_cuda:
         parser.error(f"--kernels times CUDA kernels: give a CUDA device (got {args.device})")
     switch = {"auto": None, "on": True, "off": False}
-    # every combination in one process, so that the kernels they share compile once
     for n in args.particles:
-        for integrator in args.integrator:
-            for masks in args.row_masks:
-                for fast in args.fast_math:
-                    changes = dict(cells_per_support=args.cells_per_support, integrator=integrator, trim_rows=args.trim_rows, row_masks=switch[masks], fast_math=switch[fast])
-                    print(json.dumps(run_bench(args.device, n, args.hdp, args.steps, **changes)), flush=True)
-                    if args.kernels:
-                        print(json.dumps(profile_kernels(args.device, n, args.hdp, **changes)), flush=True)
+        # every combination in one process, so that the kernels they share compile once
+        for integrator, masks, fast in itertools.product(args.integrator, args.row_masks, args.fast_math):
+            changes = dict(cells_per_support=args.cells_per_support, integrator=integrator, trim_rows=args.trim_rows, row_masks=switch[masks], fast_math=switch[fast])
+            print(json.dumps(run_bench(args.device, n, args.hdp, args.steps, **changes)), flush=True)
+            if args.kernels:
+                print(json.dumps(profile_kernels(args.device, n, args.hdp, **changes)), flush=True)
         if args.profile:
             print(json.dumps(profile_stages(args.device, n, args.hdp)), flush=True)
 
