@@ -1,4 +1,4 @@
-"""The film's speed and total head along the path of the 3D trough vane.
+"""The film's speed and total head along the path of the 3D trough vane (where it loses them).
 
     python scripts/vane_head_along.py JET_OVER_DP TURNING_DEG [T_OVER_T ...]
 
