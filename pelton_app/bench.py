@@ -19,6 +19,7 @@ import math
 
 import numpy as np
 
+from pelton_app.study import code_commit
 from pelton_app.warp_start import device_name
 
 TANK = (3.22, 1.0, 1.0)
@@ -136,6 +137,7 @@ def run_bench(device: str = "cpu", particles: int = 100_000, h_over_dp: float = 
         "wall_s": float(wall),
         "particle_steps_per_s": float(rate),
         "device": name,
+        "commit": code_commit(),
         "fluid_particles": int(scene.n_fluid),
         "dp_m": float(scene.dp),
         "h_over_dp": float(h_over_dp),

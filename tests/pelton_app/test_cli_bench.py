@@ -6,6 +6,7 @@ import typer
 from typer.testing import CliRunner
 
 from pelton_app.commands.bench import bench
+from pelton_app.study import code_commit
 
 app = typer.Typer()
 app.command()(bench)
@@ -22,6 +23,7 @@ def test_bench_json_has_the_contract_keys():
     assert data["particle_steps_per_s"] == data["particles"] * data["steps"] / data["wall_s"]
     assert data["ratio_to_reference"] == data["particle_steps_per_s"] / data["reference_particle_steps_per_s"]
     assert "DualSPHysics" in data["reference"]
+    assert data["commit"] == code_commit()  # the result line names the code it measured
 
 
 def test_bench_prints_its_figure_beside_the_peer_figure():
