@@ -82,10 +82,13 @@ PITCH_RATIO = 20.0
 """Default pitch diameter over jet diameter D / d_j [-] (within the 8-30 of built runners)."""
 ALPHA = 0.1
 """Artificial viscosity coefficient [-]."""
-PHYSICS = {**bucket_scene.WALL_SETTINGS, "gravity": (0.0, 0.0, 0.0)}
+PHYSICS = {**bucket_scene.WALL_SETTINGS, "gravity": (0.0, 0.0, 0.0), "integrator": "leapfrog"}
 """The case's deviations from :class:`sph.Physics`' defaults: the bucket walls
-(:data:`pelton_app.cases.bucket_scene.WALL_SETTINGS`) and no gravity (Euler's turbine
-equation, the reference, takes none)."""
+(:data:`pelton_app.cases.bucket_scene.WALL_SETTINGS`), no gravity (Euler's turbine
+equation, the reference, takes none) and the kick-drift-kick leapfrog, one force evaluation a
+step (:mod:`sph.integrator`): on the 2D section at d_j/dp = 20 and the 3D runner sector at
+d_j/dp = 6 it gives the symplectic scheme's efficiency within 0.011 in 0.37 and 0.61 of its
+time (docs/performance.md, "The two integrators")."""
 OUTPUT_DT = 5e-4
 """Write interval [s]."""
 DIMS = (2, 3)

@@ -107,9 +107,12 @@ PENETRATION_TIME = 2.0
 ALPHA = 0.1
 """Artificial viscosity coefficient [-] (the value of the DualSPHysics 5.4 comparison runs); it
 also damps the acoustic ringing that the impact leaves in the weakly compressible jet."""
-PHYSICS = {"gravity": (0.0, 0.0, 0.0)}
+PHYSICS = {"gravity": (0.0, 0.0, 0.0), "integrator": "leapfrog"}
 """The case's deviations from :class:`sph.Physics`' defaults: no gravity (the thesis's set-up;
-Bernoulli's p_s = rho U0^2 / 2 and the momentum flux rho Q U0 assume none)."""
+Bernoulli's p_s = rho U0^2 / 2 and the momentum flux rho Q U0 assume none) and the kick-drift-kick
+leapfrog, one force evaluation a step (:mod:`sph.integrator`), which reaches the symplectic
+scheme's error or a smaller one in 0.57-0.59 of its time at d/dp = 20 and 40 (2D;
+docs/performance.md, "The two integrators")."""
 PROFILE_BINS = 12
 """Bins of the wall pressure profile over 0 <= r/d < 1.2 (0 <= r/d < 1 in 3D) [-]."""
 EXTENTS = ((DIAMETER, "jet diameter"),)

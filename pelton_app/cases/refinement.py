@@ -11,6 +11,8 @@ the box and at :data:`sph.vres.RATIO` dp elsewhere, the two coupled by
   bodies and inlets outside the box;
 * the box is widened to the coarse lattice (its faces on the cell faces of the coarse scene's
   lattice, from the low corner of its domain).
+* both levels step with the symplectic integrator (:data:`REFINED_INTEGRATOR`), whatever the
+  case's default.
 
 What the case measures must lie in the box: the solver's fields, body loads and probes are the
 fine level's (:class:`~sph.vres.RefinedSolver`), so every body whose loads the case tracks must
@@ -35,6 +37,10 @@ from pelton_app.cases.result import VerifyInputError
 
 KEY = "refine"
 """The run setting that asks for a refinement zone."""
+REFINED_INTEGRATOR = "symplectic"
+"""The one integrator :class:`sph.vres.RefinedSolver` steps with: a case whose default is
+another (the leapfrog of ``jet-plate``, ``bucket-rotating``, ``runner``) takes it for a refined
+run; a run that names another is refused."""
 
 
 @dataclass(frozen=True)
@@ -112,8 +118,8 @@ def prepare(module, kwargs: dict, box):
     ------
     VerifyInputError
         For a bad box, a case that cannot be refined, a coarse spacing the case refuses (named
-        as such), moving bodies, or a box that leaves out a tracked body or holds all or none of
-        the fluid.
+        as such), an integrator the refined solver does not step with, moving bodies, or a box
+        that leaves out a tracked body or holds all or none of the fluid.
     """
     from sph import SceneError
     from sph.kinds import FLUID
@@ -124,6 +130,10 @@ def prepare(module, kwargs: dict, box):
     lo, hi = check_box(box, dim)
     dp = kwargs.get("dp") or module.DEFAULT_DP[dim]
     fine = module.prepare(**{**kwargs, "dp": dp})
+    if fine.physics.integrator != REFINED_INTEGRATOR:
+        if "integrator" in (kwargs.get("physics") or {}):
+            raise VerifyInputError(f"{KEY}: a refined run steps with the {REFINED_INTEGRATOR} integrator only (got physics.integrator = {fine.physics.integrator!r})")
+        fine = replace(fine, physics=fine.physics.replace(integrator=REFINED_INTEGRATOR))  # the case's own default gives way
     try:
         coarse = module.prepare(**{**kwargs, "dp": RATIO * dp})
     except VerifyInputError as exc:

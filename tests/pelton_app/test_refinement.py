@@ -36,7 +36,7 @@ BOX = [[-1.0, -1.0], [1.0, 2.3 * jet_plate.DIAMETER]]
 @pytest.fixture(scope="module")
 def jets():
     refined = drive_plan(case_plan(jet_plate, dp=DP, dim=2, t_end=T_END, refine=BOX), "cpu")
-    uniform = drive_plan(case_plan(jet_plate, dp=DP, dim=2, t_end=T_END), "cpu")
+    uniform = drive_plan(case_plan(jet_plate, dp=DP, dim=2, t_end=T_END, physics={"integrator": refinement.REFINED_INTEGRATOR}), "cpu")
     return refined, uniform
 
 
@@ -93,6 +93,15 @@ def test_bad_zones_are_refused():
         refinement.prepare(jet_plate, {"dp": DP, "dim": 2}, [[-0.2, -1.0], [0.2, 0.4]])
     with pytest.raises(VerifyInputError, match="inlet 0 .* from the refinement zone"):
         refinement.prepare(jet_plate, {"dp": DP, "dim": 2}, [[-1.0, -1.0], [1.0, 0.6]])
+
+
+def test_a_refined_run_steps_with_the_symplectic_integrator():
+    """The case's leapfrog default gives way to the one integrator the refined solver takes; a
+    run that names the leapfrog is refused in one line."""
+    assert jet_plate.PHYSICS["integrator"] == "leapfrog"
+    assert refinement.prepare(jet_plate, {"dp": DP, "dim": 2}, BOX).physics.integrator == "symplectic"
+    with pytest.raises(VerifyInputError, match="refine: a refined run steps with the symplectic integrator only"):
+        refinement.prepare(jet_plate, {"dp": DP, "dim": 2, "physics": {"integrator": "leapfrog"}}, BOX)
 
 
 def test_a_sweep_may_set_a_zone():
