@@ -15,14 +15,13 @@ The shipped campaigns are named by file name without a path (``pelton campaign b
 when no such file exists here.
 """
 
-import signal
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
 from pelton_app.campaign import DEFAULT_RESULTS
-from pelton_app.commands.study import _fail, _positive_int, sweep_path
+from pelton_app.commands.study import _fail, _positive_int, stop_requests, sweep_path
 
 CampaignArgument = Annotated[str, typer.Argument(metavar="FILE.toml", help="Campaign file; a shipped one (buckets_3d.toml) by its name.", show_default=False)]
 DeviceOption = Annotated[str, typer.Option("--device", metavar="DEVICE", help="Warp device of every run: cpu, cuda or cuda:N.")]
@@ -103,38 +102,20 @@ def campaign(
         from pelton_app.warp_start import start_warp
 
         start_warp("cpu" if dry_run else device)  # a dry run builds the scenes on the CPU
-    _stop_signals.clear()
-    previous = {number: signal.signal(number, _interrupt) for number in (signal.SIGINT, signal.SIGTERM)}  # `timeout` stops it as Ctrl-C does
     interrupted = f"interrupted: the finished runs are in {out}; run the same command again to resume"
+
+    def progress_or_stop(*args):
+        _progress(*args)
+        stop.check()
+
     try:
-        summary = run_campaign(plan, out, device, others, max_runs, retry_failed, width, on_record=_progress_or_stop,
-                               on_estimate=lambda pairs: _estimates(pairs, device), dry_run=dry_run)
+        with stop_requests() as stop:  # `timeout` stops it as Ctrl-C does
+            summary = run_campaign(plan, out, device, others, max_runs, retry_failed, width, on_record=progress_or_stop,
+                                   on_estimate=lambda pairs: _estimates(pairs, device), dry_run=dry_run)
     except StudyInputError as exc:
         _fail(exc, 2)
     except KeyboardInterrupt:
         _fail(interrupted, 130)
-    finally:
-        for number, handler in previous.items():
-            signal.signal(number, handler)
-    if _stop_signals:  # the interrupt was raised where Python ignores exceptions (a finaliser)
+    if stop.signals:  # raised where Python drops exceptions (a finaliser)
         _fail(interrupted, 130)
     typer.echo(f"campaign {plan.name}: {summary.line()}")
-
-
-_stop_signals: list = []
-"""The signals that asked the running campaign to stop."""
-
-
-def _interrupt(number, frame):
-    """SIGINT (Ctrl-C) or SIGTERM (``timeout``): the finished runs' lines are whole, the command
-    says so. The signal is also noted: an exception raised while Python runs a finaliser (an
-    array's ``__del__``) is printed and dropped, and the campaign must stop all the same."""
-    _stop_signals.append(number)
-    raise KeyboardInterrupt
-
-
-def _progress_or_stop(*args):
-    """:func:`_progress`, then the stop a dropped interrupt asked for, at the next run's start."""
-    _progress(*args)
-    if _stop_signals:
-        raise KeyboardInterrupt

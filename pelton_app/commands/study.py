@@ -9,8 +9,8 @@ runs stepping together in one process (``--concurrent``, :func:`pelton_app.study
 It prints one line per finished run and a summary, and writes ``runs.jsonl``, ``results.csv`` and
 ``error_vs_wall.png`` in ``--out`` (default ``studies/NAME``). A rerun skips the runs already stored. The exit code is 0 when the study
 completed, failed runs included; a bad sweep file or option gets one ``error:`` line on stderr and
-exit code 2; an unreachable scheduler exit code 1; an interrupt (Ctrl-C) exit code 130, with the
-finished runs kept. The shipped sweeps are named by file name
+exit code 2; an unreachable scheduler exit code 1; an interrupt (Ctrl-C, or SIGTERM from ``timeout``) exit
+code 130, with the finished runs kept. The shipped sweeps are named by file name
 without a path (``pelton study smoke.toml``) when no such file exists here.
 """
 
@@ -40,6 +40,44 @@ def _fail(message, code):
     """One ``error:`` line on stderr and exit ``code``."""
     typer.echo(f"error: {message}", err=True)
     raise typer.Exit(code)
+
+
+class stop_requests:
+    """Context manager: SIGINT (Ctrl-C) and SIGTERM (``timeout``, a batch system) stop a long
+    command as one :class:`KeyboardInterrupt`, and are noted in :attr:`signals`.
+
+    Python prints and drops an exception raised while it runs a finaliser (an array's
+    ``__del__``), so a signal that lands there would be lost: :meth:`check`, called where the
+    command hands on a finished run, raises the stop again, and after the block the command
+    tests :attr:`signals` before it reports success. The handlers in place before are restored
+    on exit.
+    """
+
+    def __init__(self):
+        self.signals = []
+        self.previous = {}
+
+    def __enter__(self):
+        import signal
+
+        self.previous = {number: signal.signal(number, self._interrupt) for number in (signal.SIGINT, signal.SIGTERM)}
+        return self
+
+    def __exit__(self, *exc):
+        import signal
+
+        for number, handler in self.previous.items():
+            signal.signal(number, handler)
+        return False
+
+    def _interrupt(self, number, frame):
+        self.signals.append(number)
+        raise KeyboardInterrupt
+
+    def check(self):
+        """Raise :class:`KeyboardInterrupt` if a stop was asked for (one a finaliser dropped)."""
+        if self.signals:
+            raise KeyboardInterrupt
 
 
 def _positive_int(option, text):
@@ -149,13 +187,21 @@ def study(
     if todo == 0:
         summary = run_study(sweep, out_dir, None, device=device)
     else:
+        interrupted = f"interrupted: the finished runs are stored in {out_dir / RESULTS_FILE}; run the same command again to resume"
+
+        def progress_or_stop(*args):
+            _progress(*args)
+            stop.check()
+
         try:
-            with dask_client(plan) as client:
+            with stop_requests() as stop, dask_client(plan) as client:
                 resources = run_resources(client, device)
                 typer.echo(f"dask: {len(client.scheduler_info()['workers'])} workers at {client.scheduler.address}" + (f", one run per {resources}" if resources else ""))
-                summary = run_study(sweep, out_dir, client, device=device, limit=max_runs, retry_failed=retry_failed, resources=resources, on_record=_progress, concurrent=width)
+                summary = run_study(sweep, out_dir, client, device=device, limit=max_runs, retry_failed=retry_failed, resources=resources, on_record=progress_or_stop, concurrent=width)
         except KeyboardInterrupt:
-            _fail(f"interrupted: the finished runs are stored in {out_dir / RESULTS_FILE}; run the same command again to resume", 130)
+            _fail(interrupted, 130)
+        if stop.signals:  # raised where Python drops exceptions (a finaliser)
+            _fail(interrupted, 130)
     typer.echo(f"study {sweep.name}: {summary.line()}")
 
 

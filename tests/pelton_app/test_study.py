@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import time
+import warnings
 
 import pytest
 import typer
@@ -241,6 +242,36 @@ def test_study_killed_after_two_runs_resumes_the_other_two(tmp_path, client, app
 
 
 @pytest.mark.timeout(240)
+def test_study_stopped_by_sigterm_keeps_its_runs_and_says_so(tmp_path, client, app):
+    """``pelton study`` in a process of its own sent SIGTERM (``timeout``) once a run is stored:
+    exit code 130 with the interrupt's line, whole lines only, and the rerun runs what is left."""
+    path = tmp_path / "term.toml"
+    path.write_text(tiny_sweep('walls = ["adami", "dbc"]\nt_end = [0.2, 0.25]'))
+    out = tmp_path / "out"
+    store = out / study.RESULTS_FILE
+    command = [sys.executable, "-c", "from pelton_app.cli import app; app()", "study", str(path), "--out", str(out), "--workers", "1"]
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 180.0
+        while not (store.exists() and store.read_text().count("\n") >= 1):
+            assert process.poll() is None and time.monotonic() < deadline, "the study ended before a run was stored"
+            time.sleep(0.05)
+        process.send_signal(signal.SIGTERM)
+        _, stderr = process.communicate(timeout=60)
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait()
+    assert process.returncode == 130, stderr
+    assert stderr.strip().splitlines()[-1] == f"error: interrupted: the finished runs are stored in {store}; run the same command again to resume"
+    stored = len([json.loads(line) for line in store.read_text().splitlines()])  # every line whole: each parses
+    assert 1 <= stored <= 4
+    result = CliRunner().invoke(app, ["study", str(path), "--scheduler", client.scheduler.address, "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert result.stdout.splitlines()[-1].startswith(f"study tiny: {4 - stored} ok, 0 failed, {stored} skipped of 4 runs")
+
+
+@pytest.mark.timeout(240)
 def test_failed_run_is_recorded_with_its_cause_and_the_study_goes_on(tmp_path, client):
     sweep = sweep_from(tiny_sweep("t_end = [0.02, -1.0]\nphysics.shepard_every = [5]"), tmp_path)
     out = tmp_path / "out"
@@ -342,6 +373,18 @@ def test_command_unknown_case_is_one_line(tmp_path, app):
 
 
 def test_a_ctrl_c_during_a_store_write_lands_after_the_line_is_whole(tmp_path, monkeypatch):
+    """The store defers a Ctrl-C that lands while its line is written; Python's own Ctrl-C handler
+    is in place for the test whatever an earlier test in this process left (named in a warning)."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    if previous is not signal.default_int_handler:
+        warnings.warn(f"an earlier test left SIGINT's handler at {previous!r}")
+    try:
+        _ctrl_c_during_a_store_write(tmp_path, monkeypatch)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _ctrl_c_during_a_store_write(tmp_path, monkeypatch):
     store = study.ResultStore(tmp_path, "named.jsonl")
     written = []
     real_fsync = os.fsync
