@@ -9,7 +9,6 @@ import signal
 import subprocess
 import sys
 import time
-import warnings
 
 import pytest
 import typer
@@ -373,11 +372,10 @@ def test_command_unknown_case_is_one_line(tmp_path, app):
 
 
 def test_a_ctrl_c_during_a_store_write_lands_after_the_line_is_whole(tmp_path, monkeypatch):
-    """The store defers a Ctrl-C that lands while its line is written; Python's own Ctrl-C handler
-    is in place for the test whatever an earlier test in this process left (named in a warning)."""
+    """The store defers a Ctrl-C that lands while its line is written. Python's own Ctrl-C handler
+    is put in place for the test: a process that a shell starts in the background inherits SIGINT
+    ignored, and Python then leaves it so."""
     previous = signal.signal(signal.SIGINT, signal.default_int_handler)
-    if previous is not signal.default_int_handler:
-        warnings.warn(f"an earlier test left SIGINT's handler at {previous!r}")
     try:
         _ctrl_c_during_a_store_write(tmp_path, monkeypatch)
     finally:
