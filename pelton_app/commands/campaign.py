@@ -102,20 +102,12 @@ def campaign(
         from pelton_app.warp_start import start_warp
 
         start_warp("cpu" if dry_run else device)  # a dry run builds the scenes on the CPU
-    interrupted = f"interrupted: the finished runs are in {out}; run the same command again to resume"
-
-    def progress_or_stop(*args):
-        _progress(*args)
-        stop.check()
-
     try:
         with stop_requests() as stop:  # `timeout` stops it as Ctrl-C does
-            summary = run_campaign(plan, out, device, others, max_runs, retry_failed, width, on_record=progress_or_stop,
+            summary = run_campaign(plan, out, device, others, max_runs, retry_failed, width, on_record=stop.checked(_progress),
                                    on_estimate=lambda pairs: _estimates(pairs, device), dry_run=dry_run)
     except StudyInputError as exc:
         _fail(exc, 2)
     except KeyboardInterrupt:
-        _fail(interrupted, 130)
-    if stop.signals:  # raised where Python drops exceptions (a finaliser)
-        _fail(interrupted, 130)
+        _fail(f"interrupted: the finished runs are in {out}; run the same command again to resume", 130)
     typer.echo(f"campaign {plan.name}: {summary.line()}")

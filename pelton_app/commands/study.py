@@ -44,13 +44,12 @@ def _fail(message, code):
 
 class stop_requests:
     """Context manager: SIGINT (Ctrl-C) and SIGTERM (``timeout``, a batch system) stop a long
-    command as one :class:`KeyboardInterrupt`, and are noted in :attr:`signals`.
+    command as one :class:`KeyboardInterrupt`; the handlers in place before are restored on exit.
 
     Python prints and drops an exception raised while it runs a finaliser (an array's
-    ``__del__``), so a signal that lands there would be lost: :meth:`check`, called where the
-    command hands on a finished run, raises the stop again, and after the block the command
-    tests :attr:`signals` before it reports success. The handlers in place before are restored
-    on exit.
+    ``__del__``), so a signal that lands there would be lost. The signals are noted: a callback
+    wrapped by :meth:`checked` raises the stop again once it has run, and the block's exit raises
+    it if the block ended without it.
     """
 
     def __init__(self):
@@ -63,21 +62,28 @@ class stop_requests:
         self.previous = {number: signal.signal(number, self._interrupt) for number in (signal.SIGINT, signal.SIGTERM)}
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, kind, value, traceback):
         import signal
 
         for number, handler in self.previous.items():
             signal.signal(number, handler)
+        if self.signals and kind is None:
+            raise KeyboardInterrupt
         return False
 
     def _interrupt(self, number, frame):
         self.signals.append(number)
         raise KeyboardInterrupt
 
-    def check(self):
-        """Raise :class:`KeyboardInterrupt` if a stop was asked for (one a finaliser dropped)."""
-        if self.signals:
-            raise KeyboardInterrupt
+    def checked(self, callback):
+        """``callback``, then the stop a dropped signal asked for (at the next finished run)."""
+
+        def call(*args):
+            callback(*args)
+            if self.signals:
+                raise KeyboardInterrupt
+
+        return call
 
 
 def _positive_int(option, text):
@@ -187,21 +193,14 @@ def study(
     if todo == 0:
         summary = run_study(sweep, out_dir, None, device=device)
     else:
-        interrupted = f"interrupted: the finished runs are stored in {out_dir / RESULTS_FILE}; run the same command again to resume"
-
-        def progress_or_stop(*args):
-            _progress(*args)
-            stop.check()
-
         try:
             with stop_requests() as stop, dask_client(plan) as client:
                 resources = run_resources(client, device)
                 typer.echo(f"dask: {len(client.scheduler_info()['workers'])} workers at {client.scheduler.address}" + (f", one run per {resources}" if resources else ""))
-                summary = run_study(sweep, out_dir, client, device=device, limit=max_runs, retry_failed=retry_failed, resources=resources, on_record=progress_or_stop, concurrent=width)
+                summary = run_study(sweep, out_dir, client, device=device, limit=max_runs, retry_failed=retry_failed, resources=resources,
+                                    on_record=stop.checked(_progress), concurrent=width)
         except KeyboardInterrupt:
-            _fail(interrupted, 130)
-        if stop.signals:  # raised where Python drops exceptions (a finaliser)
-            _fail(interrupted, 130)
+            _fail(f"interrupted: the finished runs are stored in {out_dir / RESULTS_FILE}; run the same command again to resume", 130)
     typer.echo(f"study {sweep.name}: {summary.line()}")
 
 

@@ -214,47 +214,50 @@ def test_study_stopped_after_two_runs_resumes_the_other_two(tmp_path, client):
     assert (done.ok, done.skipped) == (0, 4) and len(read_table(out)) == 4
 
 
+def study_process(tmp_path, name, stderr=subprocess.DEVNULL):
+    """``pelton study`` of the tiny four-run sweep in a process of its own (one worker), with its
+    sweep file, its store and the process."""
+    path = tmp_path / name
+    path.write_text(tiny_sweep('walls = ["adami", "dbc"]\nt_end = [0.2, 0.25]'))
+    out = tmp_path / "out"
+    command = [sys.executable, "-c", "from pelton_app.cli import app; app()", "study", str(path), "--out", str(out), "--workers", "1"]
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=stderr, text=True, start_new_session=True)
+    return path, out / study.RESULTS_FILE, process
+
+
+def wait_for_lines(process, store, count, timeout=180.0):
+    """Wait until ``store`` holds ``count`` whole lines, the process still running."""
+    deadline = time.monotonic() + timeout
+    while not (store.exists() and store.read_text().count("\n") >= count):
+        assert process.poll() is None and time.monotonic() < deadline, f"the study ended before {count} runs were stored"
+        time.sleep(0.05)
+
+
 @pytest.mark.timeout(240)
 def test_study_killed_after_two_runs_resumes_the_other_two(tmp_path, client, app):
     """``pelton study`` in a process of its own, killed (SIGKILL, with its cluster) once two runs are stored."""
-    path = tmp_path / "kill.toml"
-    path.write_text(tiny_sweep('walls = ["adami", "dbc"]\nt_end = [0.2, 0.25]'))
-    out = tmp_path / "out"
-    store = out / study.RESULTS_FILE
-    command = [sys.executable, "-c", "from pelton_app.cli import app; app()", "study", str(path), "--out", str(out), "--workers", "1"]
-    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    path, store, process = study_process(tmp_path, "kill.toml")
     try:
-        deadline = time.monotonic() + 180.0
-        while not (store.exists() and len(store.read_text().splitlines()) >= 2):
-            assert process.poll() is None and time.monotonic() < deadline, "the study ended before two runs were stored"
-            time.sleep(0.05)
+        wait_for_lines(process, store, 2)
     finally:
         os.killpg(process.pid, signal.SIGKILL)
         process.wait()
     stored = len(store.read_text().splitlines())
     assert stored in (2, 3)  # a third may land between the poll and the kill
-    result = CliRunner().invoke(app, ["study", str(path), "--scheduler", client.scheduler.address, "--out", str(out)])
+    result = CliRunner().invoke(app, ["study", str(path), "--scheduler", client.scheduler.address, "--out", str(store.parent)])
     assert result.exit_code == 0, result.output
     assert result.stdout.splitlines()[-1].startswith(f"study tiny: {4 - stored} ok, 0 failed, {stored} skipped of 4 runs")
     assert len(store.read_text().splitlines()) == 4
-    assert [row["status"] for row in read_table(out)] == ["ok"] * 4
+    assert [row["status"] for row in read_table(store.parent)] == ["ok"] * 4
 
 
 @pytest.mark.timeout(240)
 def test_study_stopped_by_sigterm_keeps_its_runs_and_says_so(tmp_path, client, app):
     """``pelton study`` in a process of its own sent SIGTERM (``timeout``) once a run is stored:
     exit code 130 with the interrupt's line, whole lines only, and the rerun runs what is left."""
-    path = tmp_path / "term.toml"
-    path.write_text(tiny_sweep('walls = ["adami", "dbc"]\nt_end = [0.2, 0.25]'))
-    out = tmp_path / "out"
-    store = out / study.RESULTS_FILE
-    command = [sys.executable, "-c", "from pelton_app.cli import app; app()", "study", str(path), "--out", str(out), "--workers", "1"]
-    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    path, store, process = study_process(tmp_path, "term.toml", stderr=subprocess.PIPE)
     try:
-        deadline = time.monotonic() + 180.0
-        while not (store.exists() and store.read_text().count("\n") >= 1):
-            assert process.poll() is None and time.monotonic() < deadline, "the study ended before a run was stored"
-            time.sleep(0.05)
+        wait_for_lines(process, store, 1)
         process.send_signal(signal.SIGTERM)
         _, stderr = process.communicate(timeout=60)
     finally:
@@ -265,7 +268,7 @@ def test_study_stopped_by_sigterm_keeps_its_runs_and_says_so(tmp_path, client, a
     assert stderr.strip().splitlines()[-1] == f"error: interrupted: the finished runs are stored in {store}; run the same command again to resume"
     stored = len([json.loads(line) for line in store.read_text().splitlines()])  # every line whole: each parses
     assert 1 <= stored <= 4
-    result = CliRunner().invoke(app, ["study", str(path), "--scheduler", client.scheduler.address, "--out", str(out)])
+    result = CliRunner().invoke(app, ["study", str(path), "--scheduler", client.scheduler.address, "--out", str(store.parent)])
     assert result.exit_code == 0, result.output
     assert result.stdout.splitlines()[-1].startswith(f"study tiny: {4 - stored} ok, 0 failed, {stored} skipped of 4 runs")
 
@@ -369,6 +372,27 @@ def test_command_unknown_case_is_one_line(tmp_path, app):
     result = CliRunner().invoke(app, ["study", str(path)])
     assert result.exit_code == 2
     assert result.stderr.startswith("error: bad.toml: unknown case study.case = 'jet-plat'")
+
+
+def test_a_stop_dropped_by_a_finaliser_still_stops_the_command():
+    """A signal whose KeyboardInterrupt Python dropped (noted, not raised) stops the command at
+    the next finished run, or at the block's end; the handlers before are back after."""
+    from pelton_app.commands.study import stop_requests
+
+    before = signal.getsignal(signal.SIGTERM)
+    seen = []
+    with pytest.raises(KeyboardInterrupt):
+        with stop_requests() as stop:
+            progress = stop.checked(seen.append)
+            progress("first run")
+            stop.signals.append(signal.SIGTERM)  # as the handler notes it when its exception is dropped
+            progress("second run")
+            seen.append("not reached")
+    assert seen == ["first run", "second run"] and signal.getsignal(signal.SIGTERM) is before
+    with pytest.raises(KeyboardInterrupt):
+        with stop_requests() as stop:
+            stop.signals.append(signal.SIGINT)
+    assert signal.getsignal(signal.SIGTERM) is before
 
 
 def test_a_ctrl_c_during_a_store_write_lands_after_the_line_is_whole(tmp_path, monkeypatch):
