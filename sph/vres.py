@@ -27,18 +27,21 @@ a regular lattice beside the interior fluid. The other level's fluid ends at the
 so a site next to it sees half a support filled, and the linear fit is exact there for a linear
 field; a site just beyond a free surface is empty.
 
-Water crosses the zone's surface as through an open boundary:
+Water crosses the zone's surface as through an open boundary, its mass moved and never made:
 
+* points of each level's lattice on the zone's faces take, every step, the mass that the other
+  level's particles' cells carry across their patch of the face (the part of a particle's
+  cell that has crossed, as in the adaptive particle refinement of Chiron et al. 2018): it is
+  debited from the particle and held in the point's ledger (:func:`make_creation_kernel`),
+  which creates a particle of its level once it holds one particle's mass, as the interface
+  points of DualSPHysics 5.4 do;
 * a fluid particle whose centre is more than :data:`TRANSFER_DEPTH` dp (half its cell) into
-  its own level's buffer band leaves that level;
-* points of each level's lattice on the zone's faces accumulate the mass flux rho u.n dA dt
-  of the other level's fluid (Shepard-normalised: :func:`make_creation_kernel`) while they lie
-  in the cell of one of its particles, and create a particle of their level once they hold
-  its mass, as the interface points of DualSPHysics 5.4 do;
-* the water's mass (:meth:`RefinedSolver.owned_mass`) is then conserved: the flux is taken
-  while, and only while, the other level's water covers the point, so a block of water
-  passing into and out of a zone keeps its mass to 5e-4 and a uniform stream through a zone
-  keeps it constant to 1e-6 (``tests/sph/test_vres.py``, ``docs/variable-resolution.md``).
+  its own level's buffer band leaves that level, and what mass it still has goes into the
+  ledger of the other level's point that last saw it (:func:`remove_entering_band`);
+* the water's mass (:meth:`RefinedSolver.owned_mass`, both levels' fluid and the ledgers)
+  then changes only by round-off, whatever the zone's motion: a particle that grazes a corner
+  of a turning zone and leaves again goes on lighter by the part of it that crossed
+  (``tests/sph/test_vres.py``, ``docs/variable-resolution.md``).
 
 Both levels share c0, the reference density and the Tait constants, so a density means the
 same pressure on both sides of the surface.
@@ -48,8 +51,8 @@ jet is made coarse and refined where it reaches the zone); its outlets act on bo
 
 A zone may move (:attr:`Zone.motion`): its buffer sites and interface points are fixed in
 its frame and carried along, the fluid is tested against the box in that frame, and the flux
-through a face is taken relative to the face's own velocity. Only translations along one
-axis of the lattice are taken for now (:func:`check_motion` says why).
+through a face is taken relative to the face's own velocity: a translation, a rotation (a
+zone that turns with a runner's buckets) or both.
 """
 
 from __future__ import annotations
@@ -95,16 +98,11 @@ Shepard mean of that fluid, not its linear fit [-]. A site by the zone's surface
 wall about 0.25, and both need the fit, which makes the hydrostatic field exact (with 0.4 the
 tank's pressure bends by 1.5e-3 rho g H at the surface); a site that a front has just reached
 reads less, where a fit from a few particles extrapolates to densities far off."""
-HALF_CELL_TOL = 0.01
-"""Relative margin of the cell test of an interface point [-]. The rows a point creates are one
-dp apart, so the next row's cell begins exactly where the last one's ends; without a margin the
-rounding of the positions leaves the point uncovered for a step now and then (a uniform stream
-then loses 6 % of its mass on leaving the fine level). The margin makes a front arrive early by
-0.005 dp."""
 TRANSFER_DEPTH = 0.5
 """Depth into its own level's buffer band, in that level's dp, past which a fluid particle is
-removed from the level [-]: half a spacing, when its whole cell has crossed the zone's surface.
-Until then the other level's interface point beside it lies in its cell and takes the flux."""
+removed from the level [-]: half a spacing, when its whole cell has crossed the zone's surface
+and the other level's interface points have taken all its mass (what rounding or a slanted
+crossing leaves is paid to the point that last saw it)."""
 
 
 SPARE_MARGIN = 0.1
@@ -183,27 +181,6 @@ def _level_scene(scene: Scene, keep_fluid, sites, walls_near, with_inlets: bool)
         level.add_outlet(point[:d], normal[:d])
     level.add_fluid(sites)
     return level
-
-
-def check_motion(motion: Motion | None, dim: int) -> None:
-    """Refuse a zone motion that the transfer does not follow to the water's mass.
-
-    A zone translating along one axis of the lattice keeps the mass to 1e-6 (still water,
-    ``tests/sph/test_vres.py``). One that turns, or translates obliquely, sweeps its corners
-    through the water: a particle there enters and leaves again within half a cell, is never
-    removed from the coarse level, while the interface points take its flux both ways, and the
-    mass grew by 1.6 % in a quarter turn and by 5e-3 in an oblique translation by half the
-    zone's size (``docs/variable-resolution.md``).
-    """
-    if motion is None:
-        return
-    if np.any(np.asarray(motion.omega, float) != 0.0):
-        raise SceneError("a refinement zone that turns does not keep the water's mass yet (+1.6 % in a quarter turn, "
-                         "docs/variable-resolution.md): give it a translation along one axis")
-    moving = np.flatnonzero(np.any(np.asarray(motion.velocity, float)[:, :dim] != 0.0, axis=0))
-    if len(moving) > 1:
-        raise SceneError("a refinement zone that translates obliquely does not keep the water's mass yet (+5e-3 over half its size, "
-                         "docs/variable-resolution.md): give it a translation along one axis")
 
 
 def check_inlets(scene: Scene, zone: Zone, physics: Physics) -> None:
@@ -414,120 +391,147 @@ def move_sites(kind: wp.array(dtype=int), site_frame: wp.array(dtype=wp.vec3d), 
 
 
 @wp.struct
-class FluxSums:
-    """The other level's sums at a point on a face of normal axis ``axis``: sum_j m_j W_j
-    [kg/m^d], sum_j m_j W_j v_j [kg/m^(d-1)/s], sum_j V_j W_j with V_j = m_j / rho_j and
-    sum_j V_j^lattice W_j with V_j^lattice = rho0 dp^d / rho_j [-] over its fluid; whether
-    the point lies in one of its particles' cells (``wet``); and on which sides along the
-    face its particles in the slab of the face lie (``sides``, bits: :func:`make_creation_kernel`)."""
+class TransferData:
+    """What the transfer's pairs read and write: the other level's particles (kinds,
+    velocities, densities, masses), the interface point each was last seen by (``last``), and
+    the point's face: its normal axis in the zone's frame, its outward normal into the level
+    that receives (``normal``, world frame), the face's velocity there, the zone's turn, the
+    step and the half sizes of a cell of each level [m]."""
+
+    kind: wp.array(dtype=int)
+    vel: wp.array(dtype=wp.vec3)
+    rho: wp.array(dtype=float)
+    mass: wp.array(dtype=float)
+    last: wp.array(dtype=int)
+    point: int
+    axis: int
+    normal: wp.vec3
+    face_velocity: wp.vec3
+    turn_axis: wp.vec3d
+    turn: wp.float64
+    dt: float
+    half_patch: float
+    credit_share: float
+
+
+@wp.struct
+class TransferSums:
+    """The other level's sums at an interface point: sum_j m_j W_j [kg/m^d], sum_j m_j W_j v_j
+    [kg/m^(d-1)/s] and sum_j (m_j / rho_j) W_j [-] (the state of a particle created there),
+    and the mass its particles' cells carry through the point's patch in the step, into the
+    level (``inflow``) and out of it (``outflow``) [kg] (per metre in 2D)."""
 
     mw: float
     mvw: wp.vec3
     vw: float
-    lattice_vw: float
-    wet: int
-    axis: int
-    sides: int
-    turn_axis: wp.vec3d
-    turn: wp.float64
+    inflow: float
+    outflow: float
 
 
 @functools.lru_cache(maxsize=None)
 def make_creation_kernel(source: Scheme):
-    """The kernel that creates a level's fluid where the flow enters it, from the mass flux
-    of the level of scheme ``source`` (the other level).
+    """The kernel that moves mass into a level at its interface points from the fluid of the
+    level of scheme ``source`` (the other level), and creates the level's particles from it.
 
-    An interface point takes the flux sum_j m_j W_j (v_j . n) / sum_j V_j W_j of the other
-    level's fluid, its Shepard-normalised momentum density, with V_j = rho0 dp^d / rho_j the
-    volume a particle of the lattice's mass would fill: the volume m_j / rho_j of every
-    particle but an inlet's, whose mass is scaled so that its sites carry the jet's mass flow
-    (:func:`sph.inlets.inlet_buffer`; by 1.25 for a slot 5 spacings wide on 4 sites), and whose
-    sum with m_j / rho_j would read the flux of water of density rho0 over the sites' section
-    instead of the jet's mass flux: a 2D jet 5 coarse spacings wide passed 0.80 of its mass
-    into the zone. The created particle's density is the Shepard mean with m_j / rho_j. It
-    takes the flux while it is *wet*: while
-    it lies in the cell of one of that level's particles (within dp/2 of it along every axis),
-    or between its particles along the face: particles in the slab of the face (within dp/2
-    of it along the normal) and within one spacing on each side of the point, along every
-    direction of the face. The cell test alone takes the flux from the moment the front of the
-    water reaches the point to the moment its rear has passed, and across the face exactly
-    where the water is, to the point's spacing; but where the water stretches along the face
-    (a jet slowing down before a plate: its rows spread to 1.4 dp) the cells no longer cover
-    the face, and it lost 30 % of a jet's mass. The bracket test wets the gaps between the
-    particles and no point beyond the last of them, at a free surface along the flow. A
-    smoothed flux sum_j m_j W_j v_j without either test spreads a free surface that crosses
-    the face over the other level's kernel support. The ledger keeps what is below one particle's mass; negative flux draws it
-    back to zero, never below. A particle created takes the mass-weighted mean velocity and
-    the Shepard-normalised density of the same sums, half a spacing inside the face plus the
+    The transfer is the geometric flux of the other level's particles' cells through the
+    point's patch of the face (its own cell's face, dp_level wide along every direction of the
+    face): the part of a particle's cell inside the zone, which the adaptive particle
+    refinement of Chiron et al. (2018, J. Comput. Phys. 354:552) shares between resolutions. A
+    particle j whose cell (the cube of side dp_source about it, in the zone's frame) straddles
+    the face carries through the patch, in a step dt, the mass
+
+        dm_j = (m_j / dp_source^d) ((v_j - u_face) . n) A_j dt,
+
+    with A_j the area its cell's section shares with the patch and n the normal into the level.
+    The mass is taken from the particle itself (an atomic debit of m_j, never below zero) and
+    put into the point's ledger, so that the water's mass moves between the levels and is never
+    made or lost: a particle that crosses the face has given all its mass once its centre is
+    half a spacing in, where :func:`remove_entering_band` removes it and pays what rounding and
+    a slanted path left of it into the ledger of the point that last took from it; one that
+    grazes a corner of a turning zone and leaves again goes on lighter by what it gave. Water of
+    the other level leaving through the patch gets back its share of what the ledger held
+    before the step. Once the ledger holds one particle's mass it creates a particle of the
+    level, with the mass-weighted mean velocity and the Shepard-normalised density of the other
+    level's fluid at the point (its kernel sums), half a spacing inside the face plus the
     distance it would have moved since the ledger filled.
+
+    The transfer measured on still water with a zone turning inside it keeps the mass to
+    round-off (2e-9), where a flux from the kernel sums, with removal by depth alone, made
+    1.6e-2 in 0.8 s at the corners (``docs/variable-resolution.md``).
     """
     W, _ = kernel_functions(source.kernel, source.dim, source.h)
     _, _, _, image_vector, _ = source.mirror
-    lattice_mass = source.rho0 * source.dp**source.dim
-    half_cell = 0.5 * source.dp * (1.0 + HALF_CELL_TOL)
-    reach = source.dp * (1.0 + HALF_CELL_TOL)
     dim = source.dim
+    inv_cell_volume = 1.0 / source.dp**dim
+    half_cell = 0.5 * source.dp
 
     @wp.func
-    def side_bits(r: float, first_bit: int):
-        """The bit of the side of the point on which a particle at offset -r lies (0 if out of reach)."""
-        bits = int(0)
-        if r > 0.0 and r <= reach:
-            bits = first_bit
-        elif r < 0.0 and r >= -reach:
-            bits = 2 * first_bit
-        return bits
+    def cell_share(r: float, half_patch: float):
+        """The width a particle's cell (dp_source wide) shares with a patch of half width
+        half_patch whose centre lies r from it [m]."""
+        a = wp.abs(r)
+        return wp.max(wp.min(half_patch, a + half_cell) - wp.max(-half_patch, a - half_cell), 0.0)
 
     @wp.func
-    def flux_pair(acc: FluxSums, d: FitData, j: int, image: int, region: int, r_world: wp.vec3, r2: float):
+    def cell_flux(d: TransferData, j: int, image: int, r_world: wp.vec3):
+        """The mass particle j's cell carries through the point's patch in the step, into the
+        level (> 0) or out of it (< 0) [kg]; zero where its cell does not straddle the face."""
+        r = r_world
+        if d.turn != wp.float64(0.0):  # the cell and the patch in the zone's frame
+            r = wp.vec3(rotate(wp.vec3d(r_world), d.turn_axis, -d.turn))
+        if wp.abs(r[d.axis]) >= half_cell:
+            return float(0.0)
+        area = float(1.0)
+        for b in range(wp.static(dim)):
+            if b != d.axis:
+                area = area * cell_share(r[b], d.half_patch)
+        q = wp.dot(image_vector(d.vel[j], image) - d.face_velocity, d.normal)
+        return d.mass[j] * wp.static(inv_cell_volume) * q * area * d.dt
+
+    @wp.func
+    def sums_pair(acc: TransferSums, d: TransferData, j: int, image: int, region: int, r_world: wp.vec3, r2: float):
         if d.kind[j] != FLUID:
             return acc
-        w = W(wp.sqrt(r2))
-        mw = d.mass[j] * w
-        if wp.max(wp.max(wp.abs(r_world[0]), wp.abs(r_world[1])), wp.abs(r_world[2])) <= half_cell:
-            acc.wet = 1  # the point lies in particle j's cell (the lattice's, which does not turn)
-        r_ij = r_world
-        if acc.turn != wp.float64(0.0):  # the tests along the zone's faces, in its frame
-            r_ij = wp.vec3(rotate(wp.vec3d(r_world), acc.turn_axis, -acc.turn))
-        if wp.abs(r_ij[acc.axis]) <= half_cell:  # in the slab of the face: which side along it
-            if wp.static(dim == 2):
-                acc.sides = acc.sides | side_bits(r_ij[1 - acc.axis], 1)
-            else:
-                b = (acc.axis + 1) % 3
-                c = (acc.axis + 2) % 3
-                if wp.abs(r_ij[c]) <= reach:
-                    acc.sides = acc.sides | side_bits(r_ij[b], 1)
-                if wp.abs(r_ij[b]) <= reach:
-                    acc.sides = acc.sides | side_bits(r_ij[c], 4)
+        mw = d.mass[j] * W(wp.sqrt(r2))
         acc.mw += mw
         acc.mvw += mw * image_vector(d.vel[j], image)
         acc.vw += mw / d.rho[j]
-        acc.lattice_vw += lattice_mass * w / d.rho[j]
+        f = cell_flux(d, j, image, r_world)
+        if f > 0.0:
+            acc.inflow += f
+        else:
+            acc.outflow -= f
         return acc
 
-    loop = make_point_loop(source, flux_pair)
+    @wp.func
+    def move_pair(acc: TransferSums, d: TransferData, j: int, image: int, region: int, r_world: wp.vec3, r2: float):
+        """Debit the particle what its cell carried in (at most what it has), credit it its share of what went out."""
+        if d.kind[j] != FLUID:
+            return acc
+        f = cell_flux(d, j, image, r_world)
+        if f > 0.0:
+            d.last[j] = d.point  # a point whose patch its cell crosses: where what is left of it goes
+            had = wp.atomic_add(d.mass, j, -f)
+            took = wp.min(f, wp.max(had, 0.0))
+            if took < f:
+                wp.atomic_add(d.mass, j, f - took)
+            acc.inflow += took
+        elif f < 0.0:
+            wp.atomic_add(d.mass, j, -f * d.credit_share)
+        return acc
 
-    bracketed = 3 if dim == 2 else 15  # a particle on both sides along every direction of the face
+    sums_loop = make_point_loop(source, sums_pair)
+    move_loop = make_point_loop(source, move_pair)
 
     @wp.func
-    def flux_sums(x: wp.vec3, axis: int, frame: Frame, g: Grid):
-        d = FitData()
-        d.kind = g.kind
-        d.vel = g.vel
-        d.rho = g.rho
-        d.mass = g.mass
-        acc = FluxSums()
+    def zero_sums():
+        acc = TransferSums()
         acc.mw = float(0.0)
         acc.mvw = wp.vec3(0.0)
         acc.vw = float(0.0)
-        acc.lattice_vw = float(0.0)
-        acc.wet = 0
-        acc.axis = axis
-        acc.sides = 0
-        acc.turn_axis = frame.axis
-        acc.turn = frame.theta
-        cell = point_cell(x, g.lo, g.inv_cell, g.nx, g.ny, g.nz)
-        return loop(-1, x, cell, FLUID_REGION, FLUID_REGION + 1, acc, d, g.pos, g.cell_start, g.nx, g.ny, g.nz, g.lo, g.inv_cell)
+        acc.inflow = float(0.0)
+        acc.outflow = float(0.0)
+        return acc
 
     @wp.kernel(module="unique", enable_backward=False)
     def create_entering_fluid(
@@ -539,6 +543,7 @@ def make_creation_kernel(source: Scheme):
         particle_mass: float,
         spacing: wp.float64,
         other: Grid,
+        last: wp.array(dtype=int),
         slots: FreeSlots,
         t: wp.array(dtype=wp.float64),
         motion: ZoneMotion,
@@ -554,19 +559,38 @@ def make_creation_kernel(source: Scheme):
         frame = zone_frame(t[0], motion)
         point = from_frame(frame, points[k])
         normal = rotate(n0, frame.axis, frame.theta)
-        sums = flux_sums(wp.vec3(point), axis, frame, other)
-        flux = float(0.0)
-        if (sums.wet != 0 or sums.sides == bracketed) and sums.vw > 0.0:
-            # rho (u - u_face).n [kg/m^2/s], Shepard-normalised: the flux through the moving face
-            flux = (wp.dot(sums.mvw, wp.vec3(normal)) - sums.mw * float(wp.dot(frame_velocity(frame, point), normal))) / sums.lattice_vw
-        held = wp.max(ledger[k] + wp.float64(flux) * face_area * dt[0], wp.float64(0.0))
+        d = TransferData()
+        d.kind = other.kind
+        d.vel = other.vel
+        d.rho = other.rho
+        d.mass = other.mass
+        d.last = last
+        d.point = k
+        d.axis = axis
+        d.normal = wp.vec3(normal)
+        d.face_velocity = wp.vec3(frame_velocity(frame, point))
+        d.turn_axis = frame.axis
+        d.turn = frame.theta
+        d.dt = float(dt[0])
+        d.half_patch = float(wp.float64(0.5) * spacing)
+        x = wp.vec3(point)
+        cell = point_cell(x, other.lo, other.inv_cell, other.nx, other.ny, other.nz)
+        sums = sums_loop(-1, x, cell, FLUID_REGION, FLUID_REGION + 1, zero_sums(), d, other.pos, other.cell_start, other.nx, other.ny, other.nz, other.lo, other.inv_cell)
+        held = ledger[k]
+        given_back = wp.min(wp.float64(sums.outflow), held)
+        if sums.inflow > 0.0 or given_back > wp.float64(0.0):
+            d.credit_share = float(0.0)
+            if sums.outflow > 0.0:
+                d.credit_share = float(given_back / wp.float64(sums.outflow))
+            moved = move_loop(-1, x, cell, FLUID_REGION, FLUID_REGION + 1, zero_sums(), d, other.pos, other.cell_start, other.nx, other.ny, other.nz, other.lo, other.inv_cell)
+            held = held + wp.float64(moved.inflow) - given_back
         if held >= wp.float64(particle_mass) and sums.mw > 0.0:
             rho_in = sums.mw / sums.vw  # the Shepard-normalised density
             # the mass beyond one particle entered during this step: the particle crossed the
             # surface that much earlier and has moved on by it, which keeps the rows one dp apart
             ahead = wp.min((held - wp.float64(particle_mass)) / (wp.float64(rho_in) * face_area), wp.float64(0.5) * spacing)
-            x = point + (wp.float64(0.5) * spacing + ahead) * normal
-            if spawn_fluid(x, sums.mvw / sums.mw, rho_in, particle_mass, slots):
+            xn = point + (wp.float64(0.5) * spacing + ahead) * normal
+            if spawn_fluid(xn, sums.mvw / sums.mw, rho_in, particle_mass, slots):
                 held = held - wp.float64(particle_mass)  # else it waits in the ledger
         ledger[k] = held
 
@@ -574,11 +598,14 @@ def make_creation_kernel(source: Scheme):
 
 
 @wp.kernel
-def remove_entering_band(kind: wp.array(dtype=int), pos: wp.array(dtype=wp.vec3d), lo: wp.vec3d, hi: wp.vec3d, depth: wp.float64,
-                         inside: int, removed: wp.array(dtype=int), t: wp.array(dtype=wp.float64), motion: ZoneMotion):
-    """Fluid more than ``depth`` [m] into its level's buffer band leaves the level: into the
-    zone's box for the coarse level (``inside`` 1), out of it for the fine level (0); the box
-    where the zone's motion has carried it at t."""
+def remove_entering_band(kind: wp.array(dtype=int), pos: wp.array(dtype=wp.vec3d), mass: wp.array(dtype=float), last: wp.array(dtype=int),
+                         lo: wp.vec3d, hi: wp.vec3d, depth: wp.float64, inside: int, other_ledger: wp.array(dtype=wp.float64),
+                         unpaid: wp.array(dtype=wp.float64), removed: wp.array(dtype=int), t: wp.array(dtype=wp.float64), motion: ZoneMotion):
+    """Fluid more than ``depth`` [m] into its level's buffer band leaves the level (or, in the
+    band at all, once it has given all its mass): into the zone's box for the coarse level
+    (``inside`` 1), out of it for the fine level (0); the box where the zone's motion has
+    carried it at t. What mass it still has goes into the ledger of the other level's
+    interface point that last saw it (``last``), or into ``unpaid`` where none did."""
     i = wp.tid()
     if kind[i] != FLUID:
         return
@@ -586,9 +613,16 @@ def remove_entering_band(kind: wp.array(dtype=int), pos: wp.array(dtype=wp.vec3d
     into = wp.min(wp.min(wp.min(x[0] - lo[0], hi[0] - x[0]), wp.min(x[1] - lo[1], hi[1] - x[1])), wp.min(x[2] - lo[2], hi[2] - x[2]))
     if inside == 0:
         into = -into
-    if into > depth:
+    if into > depth or (into > wp.float64(0.0) and mass[i] <= 0.0):
         kind[i] = REMOVED
         wp.atomic_add(removed, 0, 1)
+        k = last[i]
+        if k >= 0:
+            wp.atomic_add(other_ledger, k, wp.float64(mass[i]))
+        else:
+            wp.atomic_add(unpaid, 0, wp.float64(mass[i]))
+        mass[i] = 0.0
+        last[i] = -1
 
 
 @dataclass(frozen=True)
@@ -620,7 +654,6 @@ def plan_levels(coarse: Scene, fine: Scene, zone: Zone, physics: Physics, origin
         raise SceneError(f"the refinement zone needs {d} coordinates in lo and hi with hi > lo (got {zone.lo}, {zone.hi})")
     if physics.integrator != "symplectic":
         raise SceneError("a refined scene steps with the symplectic integrator only")
-    check_motion(zone.motion, d)
     origin = np.asarray(coarse.domain_lo[:d] if origin is None else origin, float)
     faces = (np.concatenate([zone.lo, zone.hi]) - np.tile(origin, 2)) / coarse.dp
     if not np.allclose(faces, np.round(faces), atol=1e-6):
@@ -699,6 +732,12 @@ class RefinedSolver:
             self._interfaces.append((wp.array(np.pad(points, pad), dtype=wp.vec3d, device=dev), wp.array(np.pad(normals, pad), dtype=wp.vec3d, device=dev),
                                      wp.zeros(len(points), dtype=wp.float64, device=dev)))
         self._create = (make_creation_kernel(self.fine.scheme), make_creation_kernel(self.coarse.scheme))
+        self._last = []  # each level's particles: the other level's interface point that last saw them
+        for level in self.levels:
+            last = wp.full(level.n, -1, dtype=int, device=dev)
+            level._sorted.append(last)
+            self._last.append(last)
+        self._unpaid = [wp.zeros(1, dtype=wp.float64, device=dev) for _ in self.levels]
         self._site_mass = tuple(level.scheme.rho0 * level.scene.dp**d for level in self.levels)  # one particle's [kg]
         self._fill = (make_buffer_fill_kernel(self.fine.scheme), make_buffer_fill_kernel(self.coarse.scheme))
         lo = np.pad(np.asarray(zone.lo, float), (0, 3 - d), constant_values=-1e30)
@@ -735,38 +774,43 @@ class RefinedSolver:
             level._launch_neighbour_loop(self._fill[k], args, 0, level.n)
 
     def _transfer(self):
-        """Fluid half a cell into its own level's buffer band leaves the level; the interface
-        points of each level take the other level's mass flux and create its fluid
-        (:func:`make_creation_kernel`)."""
-        lo, hi = self._box
-        for k, (level, other, inside) in enumerate(((self.coarse, self.fine, 1), (self.fine, self.coarse, 0))):
-            depth = wp.float64(TRANSFER_DEPTH * level.scene.dp)
-            level._launch(remove_entering_band, [level.kind, level.pos, lo, hi, depth, inside, level.cells.removed, level.t, self._motion])
+        """The interface points of each level take the mass the other level's particles carry
+        across them and create the level's fluid from it (:func:`make_creation_kernel`); then
+        fluid half a cell into its own level's buffer band leaves the level, what mass it still
+        has paid to the other level (:func:`remove_entering_band`)."""
+        for k, (level, other) in enumerate(((self.coarse, self.fine), (self.fine, self.coarse))):
             points, normals, ledger = self._interfaces[k]
             if points.shape[0] == 0:
                 continue
             dp = level.scene.dp
             other._loop_positions()  # the slots this makes count on from the level's _close_step (its inlets')
             args = [points, normals, ledger, level.dt, wp.float64(dp ** (level.scene.dim - 1)), self._site_mass[k], wp.float64(dp), grid_of(other),
-                    level.free_slots(), level.t, self._motion]
+                    self._last[1 - k], level.free_slots(), level.t, self._motion]
             wp.launch(self._create[k], points.shape[0], inputs=[*args, 0], device=level.device)
+        lo, hi = self._box
+        for k, (level, inside) in enumerate(((self.coarse, 1), (self.fine, 0))):
+            depth = wp.float64(TRANSFER_DEPTH * level.scene.dp)
+            level._launch(remove_entering_band, [level.kind, level.pos, level.mass, self._last[k], lo, hi, depth, inside, self._interfaces[1 - k][2],
+                                                 self._unpaid[k], level.cells.removed, level.t, self._motion])
 
     def owned_mass(self) -> float:
-        """Mass of the water [kg] (per metre in 2D): each level's fluid in its own region, the
-        coarse outside the zone and the fine inside it (where the zone is now), with a particle within half a spacing of
-        the zone's surface counted by the part of its cell on its own side (the interface point
-        beside it takes the flux of its cell as it crosses), and what the interface points
-        hold. Conserved up to the error of the interpolated flux and the fluid removed at the
-        domain's edges."""
+        """Mass of the water [kg] (per metre in 2D): the fluid of both levels (a particle that
+        crosses the zone's surface has given the part of it that crossed to the other level's
+        interface points) and what those points hold. The transfer moves mass and makes none,
+        so this changes only by the inlets' water and the water removed at outlets and the
+        domain's edges (and by :attr:`unpaid_mass`, were any)."""
         total = 0.0
-        for level, sign in ((self.coarse, -1.0), (self.fine, 1.0)):
+        for level in self.levels:
             f = level.fields()
-            fluid = f.kind == int(FLUID)
-            x = self.zone.in_frame(f.position[fluid, : level.scene.dim], self.time)
-            depth = sign * np.where(self.zone.depth_inside(x) > 0.0, self.zone.depth_inside(x), -self.zone.distance_outside(x))
-            share = np.clip(0.5 + depth / level.scene.dp, 0.0, 1.0)
-            total += float(np.sum(f.mass[fluid] * share))
+            total += float(np.sum(f.mass[f.kind == int(FLUID)], dtype=np.float64))
         return total + sum(float(np.sum(ledger.numpy())) for _, _, ledger in self._interfaces)
+
+    @property
+    def unpaid_mass(self) -> float:
+        """Mass of fluid removed on entering the other level with no interface point of it
+        within a kernel support to take it [kg]: lost from :meth:`owned_mass` (none where every
+        face the water crosses has points)."""
+        return sum(float(u.numpy()[0]) for u in self._unpaid)
 
     def step(self):
         """One symplectic step of both levels: sort both, fill the buffers, rates and the
@@ -935,6 +979,8 @@ class RefinedSolver:
         """The device arrays of the coupling's state: each level's interface ledger and, for a
         moving zone, its sites' frame positions."""
         arrays = {f"ledger_{LEVEL_NAMES[k]}": ledger for k, (_, _, ledger) in enumerate(self._interfaces)}
+        arrays.update({f"last_point_{LEVEL_NAMES[k]}": last for k, last in enumerate(self._last)})
+        arrays.update({f"unpaid_{LEVEL_NAMES[k]}": unpaid for k, unpaid in enumerate(self._unpaid)})
         arrays.update({f"site_frame_{LEVEL_NAMES[k]}": frame for k, frame in enumerate(self._site_frame)})
         return arrays
 

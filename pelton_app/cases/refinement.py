@@ -17,11 +17,11 @@ the box and at :data:`sph.vres.RATIO` dp elsewhere, the two coupled by
 What the case measures must lie in the box: the solver's fields, body loads and probes are the
 fine level's (:class:`~sph.vres.RefinedSolver`), so every body whose loads the case tracks must
 lie inside it, and its gates and probes too. Where the case's bodies move, the box moves with
-them (``lo`` and ``hi`` are where it starts): a translation along a lattice axis, as the 2D
-section of ``bucket-rotating`` and ``runner`` makes; a turning zone or an oblique one is
-refused (:func:`sph.vres.plan_levels`: the transfer does not keep the mass there yet), as are
-bodies moving in different ways, a box that leaves no coarse fluid outside (nothing to save)
-or holds no fine fluid. A sweep (``runner``) refines each of its runs with the same box.
+them (``lo`` and ``hi`` are where it starts): a translation, as the 2D section of
+``bucket-rotating`` and ``runner`` makes, or a rotation, as the buckets of the 3D sector turn
+(the transfer moves the water's mass for any rigid motion of the zone, :mod:`sph.vres`).
+Refused: bodies moving in different ways, a box that leaves no coarse fluid outside (nothing
+to save) or holds no fine fluid. A sweep (``runner``) refines each of its runs with the same box.
 
 The result's ``refine`` extra records the box, the coarse spacing and each level's fluid at the
 end, beside the case's own extras.
@@ -118,12 +118,12 @@ def prepare(module, kwargs: dict, box):
     ------
     VerifyInputError
         For a bad box, a case that cannot be refined, a coarse spacing the case refuses (named
-        as such), an integrator the refined solver does not step with, moving bodies, or a box
-        that leaves out a tracked body or holds all or none of the fluid.
+        as such), an integrator the refined solver does not step with, bodies moving in
+        different ways, or a box that leaves out a tracked body or holds all or none of the fluid.
     """
     from sph import SceneError
     from sph.kinds import FLUID
-    from sph.vres import RATIO, check_motion, check_inlets
+    from sph.vres import RATIO, check_inlets
 
     name = module.NAME
     dim = kwargs.get("dim") or module.DIMS[0]
@@ -140,7 +140,6 @@ def prepare(module, kwargs: dict, box):
         raise VerifyInputError(f"{KEY}: the coarse level at dp = {RATIO * dp:g} m: {exc}") from None
     zone = zone_on_lattice(lo, hi, coarse.scene, _body_motion(fine.scene))
     try:
-        check_motion(zone.motion, dim)
         check_inlets(coarse.scene, zone, coarse.physics)
     except SceneError as exc:
         raise VerifyInputError(f"{KEY}: {exc}") from None

@@ -131,7 +131,15 @@ def test_a_zone_moves_with_the_bucket_section_and_each_point_of_a_runner_curve_t
     assert speeds[0] > speeds[1] > speeds[2]  # u = phi V_j: each zone keeps to its own bucket
 
 
-def test_a_zone_is_not_turned_with_the_runner():
-    with pytest.raises(VerifyInputError, match="turns does not keep the water's mass"):
-        refinement.prepare(bucket_rotating, {"dim": 3, "dp": bucket_rotating.JET_DIAMETER / 20, "symmetry_plane": True},
-                           [[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]])
+SECTOR_BOX = [[0.0, 0.15, -0.27], [0.09, 0.41, -0.02]]
+"""A zone round the 3D sector's three buckets at the start (d_j = 37 mm, half domain), short of
+the jet's inlet at (0, 0.28, 0) m by more than a coarse support [m]."""
+
+
+def test_a_zone_turns_with_the_runner_sectors_buckets():
+    kwargs = {"dim": 3, "dp": bucket_rotating.JET_DIAMETER / 20, "symmetry_plane": True, "phi": 0.47}
+    prepared = refinement.prepare(runner, kwargs, SECTOR_BOX)
+    motion = prepared.refinement.zone.motion
+    assert motion == prepared.scene.bodies[0].motion and np.any(np.asarray(motion.omega) != 0.0)
+    with pytest.raises(VerifyInputError, match="inlet 0 .* from the refinement zone"):
+        refinement.prepare(runner, kwargs, [SECTOR_BOX[0], [0.09, 0.41, 0.02]])

@@ -73,11 +73,12 @@ def test_no_pressure_jump_at_the_zone_surface(runs):
 
 
 def test_the_error_is_the_uniform_fine_runs(runs):
-    """Relative L2 error within 5 % of the uniform fine run's (0.79 % at this dp)."""
+    """Relative L2 error no more than 5 % above the uniform fine run's (0.82 % at this dp;
+    the refined run reads 0.76 %)."""
     refined, fine = runs
     e_refined = _l2([refined.coarse.fields(), refined.fine.fields()])
     e_fine = _l2([fine.fields()])
-    assert e_refined == pytest.approx(e_fine, rel=0.05)
+    assert e_refined < 1.05 * e_fine
 
 
 def test_the_water_stays_at_rest_and_whole(runs):
@@ -123,7 +124,7 @@ def stream():
     for t in STREAM_TIMES:
         refined.run(t)
         fields = (refined.coarse.fields(), refined.fine.fields())
-        samples.append((refined.owned_mass(), fields))
+        samples.append((refined.owned_mass(), fields, [float(np.sum(ledger.numpy())) for _, _, ledger in refined._interfaces]))
     return mass0, samples
 
 
@@ -131,22 +132,26 @@ def test_a_stream_through_a_zone_keeps_its_mass(stream):
     """The water's mass (each level's own region and what the interface points hold) within
     1e-3 of the start at every sample, and constant to 1e-5 while the stream is steady."""
     mass0, samples = stream
-    masses = np.array([m for m, _ in samples])
+    masses = np.array([m for m, _, _ in samples])
     assert np.all(np.abs(masses / mass0 - 1.0) < 1.0e-3)
     assert abs(masses[3] / masses[2] - 1.0) < 1.0e-5
 
 
 def test_the_fine_level_holds_the_stream_in_the_zone(stream):
-    """Once steady, the zone holds rho0 L H of fine water: 800 particles of 10 mm."""
+    """Once steady, the fine level holds rho0 L H of water (800 particles of 10 mm), with
+    what its entering face's points hold towards their next particles, to half a row of 20
+    particles: the fine particles on their way out through the other face, which have given part
+    of their mass to the coarse level's points (measured +0.24 %)."""
     _, samples = stream
-    fine = samples[-1][1][1]
-    assert np.sum(fine.kind == -1) == 800
+    fields, ledgers = samples[-1][1][1], samples[-1][2]
+    fine_water = float(np.sum(fields.mass[fields.kind == -1])) + ledgers[1]
+    assert fine_water == pytest.approx(1000.0 * 0.4 * 0.2, abs=10 * 1000.0 * (DP / 2) ** 2)
 
 
 def test_a_stream_through_a_zone_gets_no_spurious_velocity(stream):
     """Every particle of both levels keeps the stream's velocity to 1e-4 U."""
     _, samples = stream
-    for _, fields in samples:
+    for _, fields, _ in samples:
         for f in fields:
             v = f.velocity[f.kind == -1, :2]
             assert np.abs(v - [U, 0.0]).max() < 1.0e-4 * U
@@ -159,10 +164,15 @@ def test_a_stream_through_a_zone_gets_no_spurious_velocity(stream):
 U_ZONE = 0.5
 
 
-def _still(dp):
-    scene = Scene(dim=2, dp=dp, domain_lo=(-0.2, -0.2), domain_hi=(1.8, 0.6))
-    scene.add_fluid(lattice((0.0, 0.0), (1.6, 0.4), dp))
+def _block(lo, hi, dp):
+    """Still water filling the box [lo, hi] [m], 0.2 m of domain around it."""
+    scene = Scene(dim=2, dp=dp, domain_lo=tuple(np.subtract(lo, 0.2)), domain_hi=tuple(np.add(hi, 0.2)))
+    scene.add_fluid(lattice(lo, hi, dp))
     return scene
+
+
+def _still(dp):
+    return _block((0.0, 0.0), (1.6, 0.4), dp)
 
 
 @pytest.fixture(scope="module")
@@ -194,14 +204,34 @@ def test_a_moving_zone_keeps_the_water_whole_and_at_rest(sweep):
     assert sites.min() - samples[0].min() == pytest.approx(moved, abs=1e-3) and sites.max() - samples[0].max() == pytest.approx(moved, abs=1e-3)
 
 
-def test_zone_motions_that_lose_mass_are_refused():
-    physics = Physics(c0=5.0, gravity=(0.0, 0.0, 0.0))
-    turning = Zone((0.2, -0.1), (0.6, 0.5), motion=Motion.rotation(1.0, centre=(0.4, 0.2, 0.0)))
-    with pytest.raises(SceneError, match="turns"):
-        RefinedSolver(_still(DP), _still(DP / 2), turning, physics)
-    oblique = Zone((0.2, -0.1), (0.6, 0.5), motion=Motion.translation((0.4, 0.3, 0.0)))
-    with pytest.raises(SceneError, match="obliquely"):
-        RefinedSolver(_still(DP), _still(DP / 2), oblique, physics)
+@pytest.mark.parametrize("motion", [Motion.rotation(2.0, centre=(0.6, 0.6, 0.0)), Motion.translation((0.4, 0.3, 0.0))], ids=["turning", "oblique"])
+def test_a_turning_or_oblique_zone_keeps_the_water_whole_and_at_rest(motion):
+    """A zone 0.4 m square inside still water, turning about its centre at 2 rad/s (its corners
+    sweeping through the water at 0.57 m/s) or translating obliquely at 0.5 m/s, for 0.4 s:
+    its corners take particles in and let them out again within half a cell. The mass moved
+    between the levels is debited from the particles, so the water's mass holds to 1e-6
+    (measured 2e-9, round-off; 1.6e-2 in 0.8 s when the fine level was made from the flux and the coarse
+    one lost a particle only once it was half a spacing in); every speed stays below 1e-4 of
+    the corners' (measured 1.5e-5), and the zone holds its water, 1600 fine particles' mass, to
+    one row of 40: fine water, the partly crossed coarse particles and the fine points' ledgers
+    (measured 8 particles' mass over turning, 22 over translating)."""
+    scene = lambda dp: _block((0.0, 0.0), (1.2, 1.2), dp)  # noqa: E731
+    zone = Zone((0.4, 0.4), (0.8, 0.8), motion=motion)
+    refined = RefinedSolver(scene(DP), scene(DP / 2), zone, Physics(c0=5.0, gravity=(0.0, 0.0, 0.0)), cpu_threads=2)
+    mass0 = refined.owned_mass()
+    refined.run(0.4)
+    assert abs(refined.owned_mass() / mass0 - 1.0) < 1.0e-6 and refined.unpaid_mass == 0.0
+    for level in refined.levels:
+        f = level.fields()
+        assert np.linalg.norm(f.velocity[f.kind == -1], axis=1).max() < 1.0e-4 * 0.57
+    in_zone = 0.0  # the water of both levels whose centres lie in the zone, and what its faces' fine points hold
+    for level in refined.levels:
+        f = level.fields()
+        water = f.kind == -1
+        inside = zone.depth_inside(zone.in_frame(f.position[water, :2], refined.time)) > 0.0
+        in_zone += float(np.sum(f.mass[water][inside]))
+    in_zone += float(np.sum(refined._interfaces[1][2].numpy()))
+    assert in_zone == pytest.approx(1600 * 1000.0 * (DP / 2) ** 2, abs=40 * 1000.0 * (DP / 2) ** 2)
 
 
 def test_a_refined_run_offers_what_a_case_reads(runs):
