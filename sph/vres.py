@@ -183,17 +183,39 @@ def _level_scene(scene: Scene, keep_fluid, sites, walls_near, with_inlets: bool)
     return level
 
 
-def check_inlets(scene: Scene, zone: Zone, physics: Physics) -> None:
-    """Refuse (:class:`~sph.scene.SceneError`) an inlet of the coarse ``scene`` whose plane
-    lies within one coarse kernel support of the zone: inlets feed the coarse level, and the
-    fluid they make must start outside its buffer band."""
+def _inlet_opening(inlet, dim: int, n: int = 16):
+    """Points of an inlet's opening [m]: its centre and the rim of its disc (3D) or the ends of
+    its slot (2D), in the inlet plane."""
+    centre = np.asarray(inlet.centre, float)[:dim]
+    axis = np.asarray(inlet.direction, float)[:dim]
+    axis = axis / np.linalg.norm(axis)
+    radius = 0.5 * inlet.diameter
+    if dim == 2:
+        across = np.array([-axis[1], axis[0]])
+        return centre + radius * np.outer([0.0, -1.0, 1.0], across)
+    a = np.cross(axis, [1.0, 0.0, 0.0] if abs(axis[0]) < 0.9 else [0.0, 1.0, 0.0])
+    a /= np.linalg.norm(a)
+    b = np.cross(axis, a)
+    angles = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+    return np.vstack([centre, centre + radius * (np.outer(np.cos(angles), a) + np.outer(np.sin(angles), b))])
+
+
+def check_inlets(scene: Scene, zone: Zone, physics: Physics, instants: int = 65) -> None:
+    """Refuse (:class:`~sph.scene.SceneError`) an inlet of the coarse ``scene`` whose opening
+    comes within one coarse kernel support of the zone while it feeds (at ``instants`` times
+    over its duration where the zone moves): inlets feed the coarse level, and the fluid they
+    make must start outside its buffer band. A zone turning with a runner sweeps towards the
+    jet, so its whole path counts, not its place at the start."""
     d = scene.dim
     clearance = 2.0 * physics.h_over_dp * scene.dp
-    for k, (inlet, _) in enumerate(scene.inlets):
-        centre = np.asarray(inlet.centre, float)[None, :d]
-        gap = float(zone.distance_outside(centre)[0])
-        if gap < clearance:
-            raise SceneError(f"inlet {k} at {tuple(np.round(centre[0], 6))} m lies {gap:g} m from the refinement zone: "
+    for k, (inlet, duration) in enumerate(scene.inlets):
+        opening = _inlet_opening(inlet, d)
+        times = np.linspace(0.0, float(duration), instants) if zone.motion is not None and np.isfinite(duration) else np.zeros(1)
+        gaps = [float(zone.distance_outside(zone.in_frame(opening, t)).min()) for t in times]
+        worst = int(np.argmin(gaps))
+        if gaps[worst] < clearance:
+            when = f" at t = {times[worst]:.4g} s" if len(times) > 1 else ""
+            raise SceneError(f"inlet {k} at {tuple(round(float(v), 6) for v in opening[0])} m lies {gaps[worst]:g} m from the refinement zone{when}: "
                              f"a refined scene's inlets feed its coarse level and must lie at least one coarse support ({clearance:g} m) outside the zone")
 
 

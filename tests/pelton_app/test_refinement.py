@@ -133,13 +133,16 @@ def test_a_zone_moves_with_the_bucket_section_and_each_point_of_a_runner_curve_t
 
 SECTOR_BOX = [[0.0, 0.15, -0.27], [0.09, 0.41, -0.02]]
 """A zone round the 3D sector's three buckets at the start (d_j = 37 mm, half domain), short of
-the jet's inlet at (0, 0.28, 0) m by more than a coarse support [m]."""
+the jet's inlet by more than a coarse support then [m]."""
 
 
-def test_a_zone_turns_with_the_runner_sectors_buckets():
+def test_a_zone_turns_with_the_runner_sectors_buckets_and_is_kept_off_the_inlet():
+    """The zone takes the buckets' rotation; a box round them is refused, naming the instant:
+    turning with the runner, the part of it upstream of the jet's inlet rises into the jet
+    (it reaches the inlet's rim by 1.3 ms), where the inlet would make coarse fluid inside it."""
     kwargs = {"dim": 3, "dp": bucket_rotating.JET_DIAMETER / 20, "symmetry_plane": True, "phi": 0.47}
-    prepared = refinement.prepare(runner, kwargs, SECTOR_BOX)
-    motion = prepared.refinement.zone.motion
-    assert motion == prepared.scene.bodies[0].motion and np.any(np.asarray(motion.omega) != 0.0)
-    with pytest.raises(VerifyInputError, match="inlet 0 .* from the refinement zone"):
-        refinement.prepare(runner, kwargs, [SECTOR_BOX[0], [0.09, 0.41, 0.02]])
+    with pytest.raises(VerifyInputError, match=r"inlet 0 .* from the refinement zone at t = .* s"):
+        refinement.prepare(runner, kwargs, SECTOR_BOX)
+    fine = runner.prepare(**kwargs)
+    motion = fine.scene.bodies[0].motion
+    assert refinement._body_motion(fine.scene) == motion and np.any(np.asarray(motion.omega) != 0.0)
