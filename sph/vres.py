@@ -415,10 +415,11 @@ def move_sites(kind: wp.array(dtype=int), site_frame: wp.array(dtype=wp.vec3d), 
 @wp.struct
 class TransferData:
     """What the transfer's pairs read and write: the other level's particles (kinds,
-    velocities, densities, masses), the interface point each was last seen by (``last``), and
-    the point's face: its normal axis in the zone's frame, its outward normal into the level
-    that receives (``normal``, world frame), the face's velocity there, the zone's turn, the
-    step and the half sizes of a cell of each level [m]."""
+    velocities, densities, masses) and the interface point that last took from each
+    (``last``); the point (``point``) and its face: its normal axis in the zone's frame, its
+    normal into the level that receives (``normal``, world frame), the face's velocity there
+    [m/s], the zone's turn, the step [s], the half width of the point's patch [m] and the share
+    of its outflow that each particle gets back (``credit_share``) [-]."""
 
     kind: wp.array(dtype=int)
     vel: wp.array(dtype=wp.vec3)
