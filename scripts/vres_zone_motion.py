@@ -23,7 +23,7 @@ import numpy as np
 
 from pelton_app.study import code_commit
 from sph import Motion, Physics, Scene
-from sph.vres import RefinedSolver, Zone
+from sph.vres import RefinedSolver, Zone, lattice_sites
 
 DP = 0.02
 SAMPLES = 8
@@ -39,8 +39,7 @@ MOTIONS = (
 def block(lo, hi, dp):
     """Still water filling [lo, hi] [m] on the cell-centred lattice, 0.2 m of domain around it."""
     scene = Scene(dim=2, dp=dp, domain_lo=tuple(np.subtract(lo, 0.2)), domain_hi=tuple(np.add(hi, 0.2)))
-    axes = [np.arange(lo[k] + 0.5 * dp, hi[k], dp) for k in range(2)]
-    scene.add_fluid(np.stack([g.ravel() for g in np.meshgrid(*axes, indexing="ij")], axis=1))
+    scene.add_fluid(lattice_sites(np.asarray(lo, float), np.asarray(hi, float), dp, np.asarray(lo, float)))
     return scene
 
 
