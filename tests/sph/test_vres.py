@@ -140,8 +140,8 @@ def test_a_stream_through_a_zone_keeps_its_mass(stream):
 def test_the_fine_level_holds_the_stream_in_the_zone(stream):
     """Once steady, the fine level holds rho0 L H of water (800 particles of 10 mm), with
     what its entering face's points hold towards their next particles, to half a row of 20
-    particles: the fine particles on their way out through the other face, which have given part
-    of their mass to the coarse level's points (measured +0.24 %)."""
+    particles: the fine particles on their way out through the other face have given part of
+    their mass to the coarse level's points (measured 0.2 % under)."""
     _, samples = stream
     fields, ledgers = samples[-1][1][1], samples[-1][2]
     fine_water = float(np.sum(fields.mass[fields.kind == -1])) + ledgers[1]
